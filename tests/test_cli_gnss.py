@@ -318,3 +318,59 @@ def test_truth_metrics_known_offset(data, tmp_path):
     assert m2["pos_horizontal_m"]["rms"] == pytest.approx(10.0, abs=1e-4)
     assert m2["vel_horizontal_mps"]["rms"] == pytest.approx(0.5, abs=1e-6)
     assert m2["heading_deg"]["rms"] == pytest.approx(2.0, abs=1e-6)
+
+
+# ----------------------------------------------------------------------------- vehicle aids
+def test_odometer_nhc_zupt_from_the_command_line(data, tmp_path):
+    """Odometer file, NHC and detected ZUPTs (the drive starts with a 10 s stop): each is
+    applied and counted, and they bridge a 40 s GNSS outage better than the INS alone."""
+    from strapdown.motion.aiding import simulate_odometer
+    truth = pd.read_csv(data["truth"]).set_index("t")
+    odo = simulate_odometer(truth, {"rate": 10.0, "sigma": 0.05}, np.random.default_rng(2))
+    odo.reset_index().to_csv(tmp_path / "odo.csv", index=False)
+    g = data["gnss_frame"]
+    g = g[(g.index < 40.0) | (g.index > 80.0)]
+    write_gnss(g[["lat", "lon", "alt", "sigma_n", "sigma_e", "sigma_d"]], tmp_path / "g.csv")
+    cfg = tmp_path / "aids.toml"
+    cfg.write_text(CONFIG + 'nhc = true\nzupt = "detect"\nwheel_lever_arm = ["0 m", "0 m", '
+                   '"0 m"]\n')
+    drift = {}
+    for name, extra in (("ins", ["--config", str(data["config"])]),
+                        ("aids", ["--config", str(cfg), "--odometer", str(tmp_path / "odo.csv")])):
+        res = _run(data, tmp_path / f"{name}.csv", "--gnss", str(tmp_path / "g.csv"),
+                   "--truth", str(data["truth"]), "--json", *extra)
+        assert res.exit_code == 0, res.output
+        s = json.loads(res.stdout)
+        out = pd.read_csv(tmp_path / f"{name}.csv").set_index("t")
+        tr = truth.reindex(out.index, method="nearest", tolerance=1e-6)
+        sel = (out.index > 79.0) & (out.index < 80.0) & tr["lat"].notna().to_numpy()
+        dn = np.radians(out["lat"][sel] - tr["lat"][sel]) * 6.37e6
+        de = np.radians(out["lon"][sel] - tr["lon"][sel]) * 6.37e6 * math.cos(D(45.0))
+        drift[name] = float(np.hypot(dn, de).max())
+        if name == "aids":
+            by = s["measurements"]["by_type"]
+            assert {"odometer", "nhc", "zupt"} <= set(by)
+            assert by["odometer"]["accepted"] > 900 and s["odometer_epochs_used"] > 900
+            assert s["zupt_standstills"] >= 1 and s["zupt_epochs"] > 50
+    assert drift["aids"] < 0.5 * drift["ins"]
+
+
+@pytest.mark.parametrize("line, key", [('nhc_sigma = "0.1 m"', "nhc_sigma"),
+                                       ('zupt = "always"', "zupt"),
+                                       ('wheel_lever_arm = ["1 m", "0 m"]', "wheel_lever_arm")])
+def test_vehicle_aid_config_errors(data, tmp_path, line, key):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(CONFIG + line + "\n")
+    res = _run(data, tmp_path / "o.csv", "--gnss", str(data["gnss"]), "--config", str(cfg))
+    assert res.exit_code != 0 and key in res.output
+
+
+def test_bad_odometer_file(data, tmp_path):
+    p = tmp_path / "odo.csv"
+    p.write_text("t,speed,sigma_speed\n1.0,2.0,0.1\n1.1,2.1,0.0\n")
+    res = _run(data, tmp_path / "o.csv", "--gnss", str(data["gnss"]), "--odometer", str(p))
+    assert res.exit_code != 0
+    assert "odo.csv" in res.output and "line 3" in res.output and "sigma_speed" in res.output
+    assert not (tmp_path / "o.csv").exists()
+    res = _run(data, tmp_path / "o.csv", "--odometer", str(p))
+    assert res.exit_code != 0 and "--odometer needs --gnss" in res.output

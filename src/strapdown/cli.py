@@ -83,6 +83,8 @@ def navigate(
     filter_kind: Optional[FilterKind] = typer.Option(None, "--filter", help="Filter (with --gnss)."),
     states: Optional[int] = typer.Option(None, "--states", help="Error states 15 or 21 (with --gnss)."),
     smooth: bool = typer.Option(False, "--smooth", help="RTS smoothing of the aided solution (with --gnss)."),
+    odometer: Optional[Path] = typer.Option(
+        None, "--odometer", help="Odometer CSV (t, speed [, sigma_speed]) (with --gnss)."),
     truth: Optional[Path] = typer.Option(
         None, "--truth", help="Reference trajectory CSV: report RMS/max errors (truth "
         "interpolated to the output times)."),
@@ -106,7 +108,8 @@ def navigate(
         source = None if config is None else str(config)
         if gnss is None:
             aided_only = [name for name, v in (("--filter", filter_kind), ("--states", states),
-                                               ("--smooth", smooth or None)) if v is not None]
+                                               ("--smooth", smooth or None),
+                                               ("--odometer", odometer)) if v is not None]
             if aided_only:
                 raise ValueError(f"{aided_only[0]} needs --gnss (aided navigation)")
             overrides = {
@@ -129,7 +132,7 @@ def navigate(
                 imu, init, gnss, out, nav_table, integ_table,
                 {"filter": filter_kind.value if filter_kind else None, "states": states,
                  "smooth": True if smooth else None, "coning_samples": coning_samples},
-                imu_axes=imu_axes, truth=truth, source=source)
+                imu_axes=imu_axes, truth=truth, source=source, odometer_path=odometer)
     except (InputError, AlgorithmError, ValueError, OSError, NotImplementedError) as exc:
         _fail(exc)
     if as_json:

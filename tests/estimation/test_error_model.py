@@ -473,3 +473,44 @@ def test_H_velocity_matches_truth_and_finite_difference():
             z.append(v_ant(c, v_n + dx[iv], w))
         fd[:, j] = (z[0] - z[1]) / (2 * eps)
     np.testing.assert_allclose(H, fd, rtol=0, atol=1e-7)
+
+
+def test_H_body_velocity_matches_truth_and_finite_difference():
+    """Odometer/NHC matrix: the wheel-point body velocity of a closed-form turn, and its
+    finite-difference Jacobian in velocity, attitude, gyro bias and scale factor."""
+    model = ErrorModel(states=21)
+    tt = np.array([37.0])
+    r = TURN.trajectory(tt).iloc[0]
+    lat = np.radians(r.lat)
+    c_nb = rot.mat_from_quat(r[["q_w", "q_x", "q_y", "q_z"]].to_numpy(float))
+    v_n = r[["VN", "VE", "VD"]].to_numpy(float)
+    w_b = TURN.w_ib_b(tt)[0]
+    w_ie = earth.earth_rate_n(lat)
+    wheel = np.array([-1.2, 0.8, 0.9])
+
+    def v_point(c, v, w):
+        return c.T @ v + np.cross(w - c.T @ w_ie, wheel)
+
+    # truth: body velocity of the wheel point from the closed-form ECEF motion
+    m_eb = TURN.mat_eb(tt)[0]
+    v_true = m_eb.T @ TURN.velocity_ecef(tt)[0] + np.cross(TURN.w_eb_b(tt)[0], wheel)
+    np.testing.assert_allclose(v_point(c_nb, v_n, w_b), v_true, atol=1e-4)
+    H = model.H_body_velocity(c_nb, v_n, wheel, w_b)
+    iv, ia = model.index["vel"], model.index["att"]
+    ibg, isg = model.index["gyro_bias"], model.index["gyro_scale"]
+    fd = np.zeros((3, model.n))
+    for j in range(model.n):
+        eps = 1e-6
+        z = []
+        for s in (1, -1):
+            dx = np.zeros(model.n)
+            dx[j] = s * eps
+            c = rot.mat_from_rotvec(-dx[ia]) @ c_nb
+            z.append(v_point(c, v_n + dx[iv], w_b * (1 + dx[isg]) + dx[ibg]))
+        fd[:, j] = (z[0] - z[1]) / (2 * eps)
+    other = np.r_[0:6, 9:model.n]
+    np.testing.assert_allclose(H[:, other], fd[:, other], rtol=0, atol=1e-7)
+    # attitude: up to the neglected earth-rate lever-arm term |w_ie| |l| per radian
+    np.testing.assert_allclose(H[:, ia], fd[:, ia], rtol=0,
+                               atol=earth.RATE * np.linalg.norm(wheel))
+    assert np.abs(H[:, ia]).max() > 10.0       # the attitude term (speed 50 m/s) is exercised

@@ -396,3 +396,100 @@ def test_benchmark_integration_small():
     assert r["samples"] == 10001 and r["samples_per_s"] > 0 and r["peak_bytes_per_sample"] > 0
     with pytest.raises(ValueError):
         benchmark_integration("9")
+
+
+# ----------------------------------------------------------------------------- vehicle aids
+@pytest.fixture(scope="module")
+def long_outage(drive, nominal):
+    """GNSS removed over 150-330 s (turns, cruise); odometer 10 Hz from the truth."""
+    from strapdown.motion.aiding import simulate_odometer
+    imu, gnss, _, _, _ = nominal
+    odo = simulate_odometer(drive["truth"], {"rate": 10.0, "sigma": 0.05},
+                            np.random.default_rng(5))
+    return imu, gnss[(gnss.index <= 150.0) | (gnss.index >= 330.0)], odo
+
+
+def _outage_end(drive, res):
+    """Horizontal error and σ at the last solution before GNSS returns (t = 330 s)."""
+    e = errors(drive, res.trajectory.loc[325.0:329.99])[-1]
+    sig = res.sigma.loc[:329.99].iloc[-1]
+    return math.hypot(e[0], e[1]), e, sig
+
+
+def test_nhc_and_odometer_bound_outage_drift(drive, long_outage):
+    """A 180 s outage with turns: a tactical INS alone drifts tens of metres; the
+    non-holonomic constraint (truth: the simulated car has no lateral or vertical body
+    velocity) removes most of it, the odometer the along-track part; the errors stay
+    inside the filter's 3σ."""
+    imu, gnss, odo = long_outage
+    free, _, _ = _outage_end(drive, integrate(imu, gnss, drive["pva"], CFG))
+    nhc_cfg = IntegrationConfig(**{**CFG.__dict__, "nhc": True})
+    res_nhc = integrate(imu, gnss, drive["pva"], nhc_cfg)
+    res_odo = integrate(imu, gnss, drive["pva"], nhc_cfg, odometer=odo)
+    h_nhc, _, _ = _outage_end(drive, res_nhc)
+    h_odo, e, sig = _outage_end(drive, res_odo)
+    assert free > 10.0
+    assert h_nhc < 0.3 * free
+    assert h_odo < 1.5 and h_odo < 0.5 * h_nhc
+    assert abs(e[0]) < 3 * sig["pos_n"] and abs(e[1]) < 3 * sig["pos_e"]
+    inn = res_odo.innovations
+    assert {"nhc", "odometer"} <= set(inn["type"])
+    assert inn.loc[inn["type"] == "odometer", "accepted"].all()
+    n_nhc = inn["type"].eq("nhc").sum()
+    assert n_nhc == int(drive["t"][-1] / nhc_cfg.nhc_interval)
+    # normalized innovations of the body-velocity updates are ~ unit (consistent H and R)
+    nnu = inn.loc[inn["type"] == "odometer", "nnu_1"]
+    assert 0.5 < nnu.std() < 2.0
+
+
+def test_zupt_holds_stationary_ins():
+    """Stationary 300 s, no GNSS: zero-velocity updates at 10 Hz keep the position (free
+    inertial: hundreds of metres from 1 mg); tilt becomes observable, heading does not."""
+    from strapdown.motion.analytic import Stationary
+    motion = Stationary.from_deg(45.0, 7.0, 300.0, 1.0, -2.0, 30.0)
+    t = np.arange(300 * int(RATE) + 1) / RATE
+    inc = motion.imu_increments(t)
+    imu = ImuModel(TriadErrors(**GYRO), TriadErrors(**ACC), RATE)
+    g, a = imu.apply(t, inc[["dtheta_x", "dtheta_y", "dtheta_z"]].to_numpy(),
+                     inc[["dv_x", "dv_y", "dv_z"]].to_numpy(), rng=np.random.default_rng(3))
+    pva = dict(motion.pva(t[0]))
+    zupt = pd.DataFrame(index=pd.Index(np.arange(1, 3000) / 10.0, name="t"))
+    res = integrate((t, g, a), None, pva, CFG, zupt=zupt)
+    free = integrate((t, g, a), None, pva, CFG)
+    tr = motion.trajectory(res.epochs.index.to_numpy())
+    e_free = np.radians(free.trajectory["lat"].iloc[-1] - tr["lat"].iloc[-1]) * 6.37e6
+    dn = np.radians(res.epochs["lat"].to_numpy() - tr["lat"].to_numpy()) * 6.37e6
+    assert abs(e_free) > 20.0 and np.max(np.abs(dn)) < 0.5
+    v = res.epochs[["VN", "VE", "VD"]].to_numpy()
+    assert np.all(np.abs(v[-100:]) < 3 * res.sigma[["vel_n", "vel_e", "vel_d"]].to_numpy()[-100:])
+    # tilt and horizontal accelerometer bias are inseparable at rest (only g phi + b_a is
+    # seen): the tilt σ falls to 1 / sqrt(1/σ_phi0² + g²/σ_ba0²), not to zero; the heading
+    # σ stays (no horizontal force: the heading error is unobservable)
+    s_end = res.sigma.iloc[-1]
+    floor = 1.0 / math.sqrt(1.0 / CFG.sigma_att[0] ** 2 + 9.806 ** 2 / CFG.sigma_accel_bias ** 2)
+    assert s_end["att_n"] == pytest.approx(floor, rel=0.05)
+    assert s_end["att_e"] == pytest.approx(floor, rel=0.05)
+    assert s_end["att_d"] > 0.9 * CFG.sigma_att[2]
+    assert res.innovations["accepted"].all() and set(res.innovations["type"]) == {"zupt"}
+
+
+@pytest.mark.parametrize("which", ["odometer_nan", "zupt_span", "odometer_sigma"])
+def test_bad_vehicle_aid_input(drive, long_outage, which):
+    imu, gnss, odo = long_outage
+    kw = {}
+    if which == "odometer_nan":
+        o = odo.copy()
+        o.iloc[12, o.columns.get_loc("speed")] = np.nan
+        kw, match, col = dict(odometer=o), "not finite", "speed"
+    elif which == "odometer_sigma":
+        o = odo.copy()
+        o.iloc[12, o.columns.get_loc("sigma_speed")] = -1.0
+        kw, match, col = dict(odometer=o), "sigma", "sigma_speed"
+    else:
+        kw = dict(zupt=pd.DataFrame(index=pd.Index([1.0, drive["t"][-1] + 5.0], name="t")))
+        match, col = "outside the IMU time span", "t"
+    with pytest.raises(InputError, match=match) as exc:
+        integrate(imu, gnss, drive["pva"], CFG, **kw)
+    assert exc.value.column == col
+    with pytest.raises(ValueError, match="nhc_sigma"):
+        IntegrationConfig(nhc=True, nhc_sigma=0.0)

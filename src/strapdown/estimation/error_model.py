@@ -415,6 +415,37 @@ class ErrorModel:
             H[:, self.index["gyro_scale"]] = -c @ _skew(lb) @ np.diag(w)
         return H
 
+    def H_body_velocity(self, C_nb: ArrayLike, v_n: ArrayLike, lever_arm: ArrayLike = (0, 0, 0),
+                        w_ib_b: ArrayLike | None = None) -> NDArray:
+        """Measurement matrix (3, n) of a body-frame velocity difference (odometer, NHC).
+
+        The INS-predicted velocity of a point at ``l_b`` (body axes, e.g. the
+        wheel contact point) resolved in body axes,
+        ``v_b = C_bn v_n + w_eb_b x l_b``, ``w_eb_b ~ w_ib_b - C_bn w_ie_n``,
+        has, with ``C_bn_est = C_bn (I + [phi x])`` and the residual gyro error
+        ``db_w = b_g (+ diag(w_ib_b) s_g)``, the first-order error
+        (Groves 2nd ed. sec. 16.2.2 (odometer), sec. 15.4.2 (non-holonomic
+        constraint), with its attitude-error sign reversed):
+
+        ``dv_b = C_bn dv_n - C_bn [v_n x] phi - [l_b x] db_w``
+
+        (the earth-rate lever-arm term ``C_bn [phi x] w_ie x l``, below
+        ``1e-4 |l| |phi|`` m/s, is neglected). Row 0 is the forward
+        (odometer) component, rows 1-2 the lateral and vertical components a
+        land vehicle's non-holonomic constraint sets to zero.
+        """
+        c_bn = np.asarray(C_nb, dtype=float).reshape(3, 3).T
+        v = np.asarray(v_n, dtype=float).reshape(3)
+        lb = np.asarray(lever_arm, dtype=float).reshape(3)
+        w = np.zeros(3) if w_ib_b is None else np.asarray(w_ib_b, dtype=float).reshape(3)
+        H = np.zeros((3, self.n))
+        H[:, self.index["vel"]] = c_bn
+        H[:, self.index["att"]] = -c_bn @ _skew(v)
+        H[:, self.index["gyro_bias"]] = -_skew(lb)
+        if self.states == 21:
+            H[:, self.index["gyro_scale"]] = -_skew(lb) @ np.diag(w)
+        return H
+
     # -- closed-loop correction ---------------------------------------------------------
     def correct(self, nav_state: Any, dx: ArrayLike) -> Any:
         """Remove the estimated navigation error ``dx`` from a navigation state.

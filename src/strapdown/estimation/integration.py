@@ -55,9 +55,13 @@ Gated measurements are *reported* (``rejected`` frame and the ``accepted``
 column of ``innovations``), never silently dropped.
 
 Aids: GNSS position, GNSS velocity (when the GNSS frame has ``VN, VE, VD``),
-barometric height (``baro`` frame with ``alt`` and ``sigma_alt``).  ZUPT,
-odometer and NHC switches exist in :class:`IntegrationConfig` but are not
-implemented yet (``True`` raises NotImplementedError).
+barometric height (``baro`` frame with ``alt`` and ``sigma_alt``), zero-velocity
+updates (``zupt`` frame of standstill epochs, ``z = v_n``), odometer forward speed
+and the land-vehicle non-holonomic constraint (lateral and vertical velocity of
+the wheel point zero, every ``nhc_interval``), both through
+:meth:`ErrorModel.H_body_velocity` (Groves 2nd ed. ch. 15-16). The odometer scale
+factor is not a state: its error goes into ``sigma_speed`` (or calibrate it out
+first).
 """
 from __future__ import annotations
 
@@ -71,6 +75,7 @@ import pandas as pd
 from scipy.stats import chi2
 
 from .. import rotation as rot
+from ..earth import RATE as EARTH_RATE
 from .._earth_kernels import radii_of_curvature_nb
 from ..errors import InputError
 from ..mechanization import _nav_kernels as nk
@@ -142,8 +147,22 @@ class IntegrationConfig:
         Navigator samples per attitude update.
     output_every
         Trajectory output every this many attitude updates.
-    zupt, odometer, nhc
-        Reserved (not implemented).
+    zupt_sigma
+        σ [m/s] per axis of a zero-velocity update when the ``zupt`` frame
+        has no ``sigma_v`` column.
+    odometer_sigma
+        σ [m/s] of an odometer speed when the ``odometer`` frame has no
+        ``sigma_speed`` column.
+    wheel_lever_arm
+        Body axes (FRD) position of the vehicle point whose forward speed the
+        odometer measures and whose lateral and vertical velocities the
+        non-holonomic constraint sets to zero (rear-axle centre on the ground)
+        [m]. The IMU axes are taken as aligned with the vehicle axes.
+    nhc, nhc_interval, nhc_sigma
+        Apply the non-holonomic constraint (land vehicle: no lateral and no
+        vertical velocity at the wheel point) every ``nhc_interval`` [s] with σ
+        ``nhc_sigma`` [m/s] per axis (it covers skid, suspension motion and a
+        small mounting misalignment: 0.1 m/s ~ 0.3 deg at 20 m/s).
     smooth
         Run a fixed-interval RTS smoother over the measurement epochs and
         return :attr:`IntegrationResult.smoothed`. Only then are the per-epoch
@@ -172,9 +191,12 @@ class IntegrationConfig:
     feedback: str = "closed"
     coning_samples: int = 2
     output_every: int = 1
-    zupt: bool = False
-    odometer: bool = False
+    zupt_sigma: float = 0.02
+    odometer_sigma: float = 0.1
+    wheel_lever_arm: Any = (0.0, 0.0, 0.0)
     nhc: bool = False
+    nhc_interval: float = 0.2
+    nhc_sigma: float = 0.1
     smooth: bool = False
 
     def __post_init__(self) -> None:
@@ -190,8 +212,15 @@ class IntegrationConfig:
             raise ValueError("gate_probability must be in (0, 1) or None")
         if int(self.output_every) < 1:
             raise ValueError("output_every must be >= 1")
-        if self.zupt or self.odometer or self.nhc:
-            raise NotImplementedError("ZUPT, odometer and NHC aiding are not implemented yet")
+        for key in ("zupt_sigma", "odometer_sigma", "nhc_interval", "nhc_sigma"):
+            v = getattr(self, key)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{key} must be finite and > 0, got {v!r}")
+        for key in ("lever_arm", "wheel_lever_arm"):
+            v = np.asarray(getattr(self, key), dtype=float)
+            if v.shape not in ((), (3,)) or not np.all(np.isfinite(v)):
+                raise ValueError(f"{key} must be 3 finite numbers (body axes, m), got "
+                                 f"{getattr(self, key)!r}")
 
     def error_model(self) -> ErrorModel:
         return ErrorModel(self.states, self.bias_model, self.bias_model, self.bias_tau,
@@ -233,7 +262,8 @@ class IntegrationResult:
         Estimated sensor errors (accumulated feedback plus the filter state) at
         each epoch, same columns as the sensor part of ``sigma``.
     innovations : DataFrame
-        One row per measurement: ``type`` (``gnss_pos``, ``gnss_vel``, ``baro``),
+        One row per measurement: ``type`` (``gnss_pos``, ``gnss_vel``, ``baro``,
+        ``zupt``, ``odometer``, ``nhc``),
         ``row`` (index in its input frame), ``accepted``, ``nis``, ``threshold``,
         ``nu_1..3``, ``s_1..3`` (sqrt of diag S), ``nnu_1..3 = nu / s``.
     rejected : DataFrame
@@ -292,17 +322,19 @@ def _times(df: pd.DataFrame) -> np.ndarray:
 
 
 def _check_aid(df: pd.DataFrame, name: str, cols: list[str], sig: list[str],
-               t0: float, t1: float) -> dict[str, np.ndarray]:
+               t0: float, t1: float, sigma_default: float | None = None
+               ) -> dict[str, np.ndarray]:
+    """Columns of an aiding frame, checked (time in span and increasing, finite values,
+    σ finite and > 0); σ columns absent from the frame take ``sigma_default`` if given."""
     if not isinstance(df, pd.DataFrame):
         raise InputError(f"{name} must be a DataFrame")
-    missing = [c for c in cols + sig if c not in df.columns]
+    missing = [c for c in cols + sig if c not in df.columns
+               and not (c in sig and sigma_default is not None)]
     if missing:
         raise InputError(f"{name} misses columns {', '.join(missing)}", file=name,
                          column=missing[0])
     t = _times(df)
     out = {"t": t}
-    for i, ti in enumerate(t):
-        pass
     bad_t = ~np.isfinite(t)
     if bad_t.any():
         k = int(np.argmax(bad_t))
@@ -323,7 +355,7 @@ def _check_aid(df: pd.DataFrame, name: str, cols: list[str], sig: list[str],
             raise InputError(f"{name} value is not finite", file=name, row=k, column=c)
         out[c] = v
     for c in sig:
-        v = df[c].to_numpy(float)
+        v = df[c].to_numpy(float) if c in df.columns else np.full(len(t), float(sigma_default))
         bad = ~(np.isfinite(v) & (v > 0))
         if bad.any():
             k = int(np.argmax(bad))
@@ -361,8 +393,9 @@ def _smf_scale(cfg: IntegrationConfig, m: int) -> float:
 
 
 # ----------------------------------------------------------------------------- main
-def integrate(imu: Any, gnss: pd.DataFrame, pva0: Any, config: IntegrationConfig | None = None,
-              baro: pd.DataFrame | None = None, odometer: pd.DataFrame | None = None
+def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
+              config: IntegrationConfig | None = None, baro: pd.DataFrame | None = None,
+              odometer: pd.DataFrame | None = None, zupt: pd.DataFrame | None = None
               ) -> IntegrationResult:
     """Loosely coupled INS/GNSS integration (see the module notes for the equations).
 
@@ -374,7 +407,8 @@ def integrate(imu: Any, gnss: pd.DataFrame, pva0: Any, config: IntegrationConfig
     gnss
         Fixes indexed by (or with a column) ``t``: ``lat, lon`` [deg], ``alt``
         [m], ``sigma_n, sigma_e, sigma_d`` [m]; optional ``VN, VE, VD`` with
-        ``sigma_vn, sigma_ve, sigma_vd``. Outages are missing epochs.
+        ``sigma_vn, sigma_ve, sigma_vd``. Outages are missing epochs. None: no
+        GNSS (ZUPT, odometer, NHC or baro aiding only).
     pva0
         Initial position, velocity, attitude at ``t[0]`` (navigator form, degrees).
     config
@@ -382,7 +416,15 @@ def integrate(imu: Any, gnss: pd.DataFrame, pva0: Any, config: IntegrationConfig
     baro
         Optional barometric height: ``t``, ``alt`` [m], ``sigma_alt`` [m].
     odometer
-        Reserved (NotImplementedError).
+        Optional odometer: ``t``, ``speed`` [m/s] (forward speed of the wheel
+        point ``config.wheel_lever_arm``, signed), optional ``sigma_speed``
+        [m/s] (default ``config.odometer_sigma``). Measurement
+        ``z = (C_bn v_n + w_eb_b x l)_x - speed`` (:meth:`ErrorModel.H_body_velocity`).
+    zupt
+        Optional zero-velocity epochs: ``t`` [s] at which the vehicle is known
+        to stand still (e.g. from :func:`strapdown.estimation.zupt.detect_standstill`),
+        optional ``sigma_v`` [m/s] (default ``config.zupt_sigma``).
+        Measurement ``z = v_n``, ``H = [0, I, 0, ...]``.
 
     Returns
     -------
@@ -396,16 +438,23 @@ def integrate(imu: Any, gnss: pd.DataFrame, pva0: Any, config: IntegrationConfig
     """
     tic = _time.perf_counter()
     cfg = config or IntegrationConfig()
-    if odometer is not None:
-        raise NotImplementedError("odometer aiding is not implemented yet")
     t, gyro, accel = _check_imu(*_imu_from_frame(imu))
     t0, t1 = float(t[0]), float(t[-1])
+    if gnss is None:
+        gnss = pd.DataFrame({c: [] for c in ("t", "lat", "lon", "alt", "sigma_n", "sigma_e",
+                                             "sigma_d")})
     g = _check_aid(gnss, "gnss", ["lat", "lon", "alt"], ["sigma_n", "sigma_e", "sigma_d"], t0, t1)
     has_vel = all(c in gnss.columns for c in ("VN", "VE", "VD"))
     if has_vel:
         g.update(_check_aid(gnss, "gnss", ["VN", "VE", "VD"],
                             ["sigma_vn", "sigma_ve", "sigma_vd"], t0, t1))
     b = None if baro is None else _check_aid(baro, "baro", ["alt"], ["sigma_alt"], t0, t1)
+    zu = None if zupt is None else _check_aid(zupt, "zupt", [], ["sigma_v"], t0, t1,
+                                              cfg.zupt_sigma)
+    od = None if odometer is None else _check_aid(odometer, "odometer", ["speed"],
+                                                  ["sigma_speed"], t0, t1, cfg.odometer_sigma)
+    t_nhc = (t0 + cfg.nhc_interval * np.arange(1, int((t1 - t0) / cfg.nhc_interval) + 1)
+             if cfg.nhc else None)
 
     model = cfg.error_model()
     n = model.n
@@ -417,6 +466,7 @@ def integrate(imu: Any, gnss: pd.DataFrame, pva0: Any, config: IntegrationConfig
     fast = type(filt) is KalmanFilter
     closed = cfg.feedback == "closed"
     lever = np.broadcast_to(np.asarray(cfg.lever_arm, dtype=float), (3,)).copy()
+    wheel = np.broadcast_to(np.asarray(cfg.wheel_lever_arm, dtype=float), (3,)).copy()
     qdiag = np.ascontiguousarray(np.diag(model.G(np.r_[0, 0, 0, 0, 0, 0, 0, 1.0, 0, 0, 0])
                                          @ model.Qc() @ model.G(
                                              np.r_[0, 0, 0, 0, 0, 0, 0, 1.0, 0, 0, 0]).T))
@@ -431,10 +481,12 @@ def integrate(imu: Any, gnss: pd.DataFrame, pva0: Any, config: IntegrationConfig
     nav.process_arrays(t[:1], gyro[:1], accel[:1])
     dts = np.r_[0.0, np.diff(t)]
 
-    # events: (imu index k = last sample <= t_event, t_event, kind, row)
+    # events: (imu index k = last sample <= t_event, t_event, kind, row); kinds in the
+    # order of their updates at one time: GNSS, baro, ZUPT, odometer, NHC
     ev = [(g["t"], 0)]
-    if b is not None:
-        ev.append((b["t"], 2))
+    for kind, aid in ((2, b), (3, zu), (4, od), (5, None if t_nhc is None else {"t": t_nhc})):
+        if aid is not None:
+            ev.append((aid["t"], kind))
     ev_t = np.concatenate([e[0] for e in ev])
     ev_kind = np.concatenate([np.full(len(e[0]), e[1]) for e in ev])
     ev_row = np.concatenate([np.arange(len(e[0])) for e in ev])
@@ -559,11 +611,23 @@ def integrate(imu: Any, gnss: pd.DataFrame, pva0: Any, config: IntegrationConfig
                 upd.append(("gnss_pos", z, H, g_R[row]))
                 if has_vel:
                     upd.append(("gnss_vel", zv, Hv, g_Rv[row]))
-            else:
+            elif kind == 2:
                 z = np.array([h + vd * (-dt_al) - b["alt"][row]])
                 H = np.zeros((1, n))
                 H[0, 2] = -1.0
                 upd.append(("baro", z, H, np.array([[b["sigma_alt"][row] ** 2]])))
+            elif kind == 3:
+                H = np.zeros((3, n))
+                H[:, 3:6] = I_n[:3, :3]
+                upd.append(("zupt", s[nk.S_VEL:nk.S_VEL + 3].copy(), H,
+                            np.eye(3) * zu["sigma_v"][row] ** 2))
+            else:
+                z, H = _body_velocity(model, s, wheel, w_last)
+                if kind == 4:
+                    upd.append(("odometer", z[:1] - od["speed"][row], H[:1],
+                                np.array([[od["sigma_speed"][row] ** 2]])))
+                else:
+                    upd.append(("nhc", z[1:], H[1:], np.eye(2) * cfg.nhc_sigma ** 2))
             for name, z, H, R in upd:
                 m = len(z)
                 if fast:
@@ -628,6 +692,22 @@ def integrate(imu: Any, gnss: pd.DataFrame, pva0: Any, config: IntegrationConfig
                              cov,
                              dict(seconds=sec, imu_samples=len(t),
                                   samples_per_second=len(t) / sec), smoothed)
+
+
+def _body_velocity(model: ErrorModel, s: np.ndarray, wheel: np.ndarray, w_ib_b: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """INS-predicted body-axes velocity of the wheel point and its ``H`` (odometer, NHC).
+
+    ``v_b = C_bn v_n + (w_ib_b - C_bn w_ie_n) x l`` at the navigator state ``s``
+    (transport rate neglected: below 1e-5 rad/s for a land vehicle);
+    ``w_ib_b`` is the mean compensated rate of the last covariance interval.
+    """
+    lat = s[nk.S_POS]
+    c_nb = rot.mat_from_quat(s[nk.S_Q:nk.S_Q + 4])
+    v_n = s[nk.S_VEL:nk.S_VEL + 3]
+    w_ie = np.array([math.cos(lat), 0.0, -math.sin(lat)]) * EARTH_RATE
+    v_b = c_nb.T @ v_n + np.cross(w_ib_b - c_nb.T @ w_ie, wheel)
+    return v_b, model.H_body_velocity(c_nb, v_n, wheel, w_ib_b)
 
 
 def _correct_navigator(nav: Navigator, dx: np.ndarray) -> None:

@@ -20,6 +20,8 @@ Trajectory (:func:`write_trajectory`, :func:`read_trajectory`)
     m/s, m/s, m/s, deg, deg, deg] and ``q_w, q_x, q_y, q_z`` (``q_nb``), plus
     extra columns; written with ``%.17g`` (float64 round trip is exact) and
     atomically (:func:`write_csv_atomic`).
+Odometer (:func:`read_odometer`)
+    ``t`` [s], ``speed`` [m/s] (forward, signed), optional ``sigma_speed`` [m/s].
 Initial state (:func:`parse_init`)
     ``lat,lon,alt,VN,VE,VD,roll,pitch,heading`` for ``--init``.
 
@@ -29,6 +31,7 @@ Other formats can reuse :func:`read_csv_columns` / :class:`CsvTable` and
 from strapdown.io.axes import AXIS_LETTERS, mat_from_axes, normalize_axes
 from strapdown.io.gnss_csv import read_gnss, write_gnss
 from strapdown.io.kingston import KingstonDrive, read_kingston
+from strapdown.io.odometer_csv import read_odometer
 from strapdown.io.imu_csv import (INCREMENT_COLUMNS, RATE_COLUMNS, ImuData, read_imu,
                                   write_imu)
 from strapdown.io._csv import CsvTable, check_increasing, read_csv_columns, write_csv_atomic
@@ -41,4 +44,5 @@ __all__ = [
     "STATE_COLUMNS", "QUAT_COLUMNS", "TRAJECTORY_COLUMNS", "CsvTable", "check_increasing",
     "parse_init", "read_csv_columns", "read_trajectory", "write_csv_atomic",
     "write_trajectory", "read_gnss", "write_gnss", "KingstonDrive", "read_kingston",
+    "read_odometer",
 ]

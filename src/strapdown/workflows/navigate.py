@@ -24,10 +24,12 @@ from ..analysis.metrics import trajectory_errors
 from ..config import ConfigError, Spec, load_config, validate
 from ..errors import AlgorithmError, InputError
 from ..estimation.integration import FILTERS, IntegrationConfig, integrate
+from ..estimation.zupt import detect_standstill, standstill_epochs
 from ..io._csv import CsvTable, write_csv_atomic
 from ..io.gnss_csv import (SIGMA_COLUMNS, SIGMA_VELOCITY_COLUMNS, VELOCITY_COLUMNS,
                            StaleEpochWarning, read_gnss)
 from ..io.imu_csv import read_imu
+from ..io.odometer_csv import read_odometer
 from ..io.trajectory_csv import parse_init, read_trajectory, write_trajectory
 from ..mechanization.navigator import (PVA_COLUMNS, TRAJECTORY_COLUMNS, Navigator,
                                        NavigatorConfig, initial_row, trajectory_frame)
@@ -128,6 +130,22 @@ def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
         "use_velocity": Spec(type=bool, default=True, doc="use GNSS velocity when present"),
         "stale": Spec(type=str, default="drop", choices=("drop", "use"),
                       doc="stale (repeated) GNSS epochs"),
+        "nhc": Spec(type=bool, default=False, doc="land-vehicle non-holonomic constraint"),
+        "nhc_interval": Spec(unit="s", default="0.2 s", min=1e-6, doc="NHC update interval"),
+        "nhc_sigma": Spec(unit="m/s", default="0.1 m/s", min=1e-12,
+                          doc="NHC σ of the lateral and vertical velocity"),
+        "wheel_lever_arm": Spec(type=list, unit="m", length=3, default=["0 m", "0 m", "0 m"],
+                                doc="odometer/NHC wheel point in body axes FRD"),
+        "odometer_sigma": Spec(unit="m/s", default="0.1 m/s", min=1e-12,
+                               doc="odometer σ when the file has no sigma_speed column"),
+        "zupt": Spec(type=str, default="off", choices=("off", "detect"),
+                     doc="zero-velocity updates at standstills detected from the IMU"),
+        "zupt_sigma": Spec(unit="m/s", default="0.02 m/s", min=1e-12, doc="ZUPT σ per axis"),
+        "zupt_rate": Spec(unit="Hz", default="10 Hz", min=1e-6, doc="ZUPT epochs per second"),
+        "zupt_window": Spec(unit="s", default="0.5 s", min=1e-6, doc="detector window"),
+        "zupt_noise_scale": Spec(type=float, default=3.0, min=1e-6,
+                                 doc="detector noise σ = scale * (ARW, VRW) * sqrt(f_imu) "
+                                     "(margin for vibration at rest)"),
     }
     for key, unit in _VECTOR_OR_SCALAR.items():
         if isinstance(raw.get(key), (list, tuple)):
@@ -187,6 +205,9 @@ def integration_config(table: Mapping[str, Any], overrides: Mapping[str, Any],
         if t.get(key) is not None:
             kw[key] = tuple(t[key]) if isinstance(t[key], (list, tuple)) else t[key]
     kw["lever_arm"] = tuple(t["lever_arm"])
+    kw["wheel_lever_arm"] = tuple(t["wheel_lever_arm"])
+    for key in ("nhc", "nhc_interval", "nhc_sigma", "odometer_sigma", "zupt_sigma"):
+        kw[key] = t[key]
     kw["gate_probability"] = t["gate_probability"] if t["gate"] else None
     if coning_samples is not None:
         kw["coning_samples"] = int(coning_samples)
@@ -215,12 +236,7 @@ def integration_config(table: Mapping[str, Any], overrides: Mapping[str, Any],
             raise ConfigError("bias_model = 'gauss_markov' needs bias_tau (e.g. '300 s')",
                               file=source, key="integration.bias_tau")
         kw["bias_tau"] = t["bias_tau"]
-    if t["smooth"]:
-        if "smooth" not in {f.name for f in fields(IntegrationConfig)}:
-            raise InputError("smoothing (--smooth / [integration] smooth) is not available "
-                             "yet in this version of strapdown.estimation.integration",
-                             file=source)
-        kw["smooth"] = True
+    kw["smooth"] = bool(t["smooth"])
     try:
         return IntegrationConfig(**kw)
     except (TypeError, ValueError, NotImplementedError) as exc:
@@ -392,7 +408,8 @@ def run_navigate_aided(imu_path: str | Path, init: str, gnss_path: str | Path,
                        out: str | Path, navigator: Mapping[str, Any],
                        integration: Mapping[str, Any], overrides: Mapping[str, Any],
                        imu_axes: str = "FRD", truth: str | Path | None = None,
-                       source: str | None = None) -> dict[str, Any]:
+                       source: str | None = None, odometer_path: str | Path | None = None
+                       ) -> dict[str, Any]:
     """INS/GNSS navigation: read the inputs, run :func:`integrate`, write the outputs.
 
     Output ``out`` (trajectory CSV, ``%.17g``): closed loop, the initial row and
@@ -405,6 +422,12 @@ def run_navigate_aided(imu_path: str | Path, init: str, gnss_path: str | Path,
     ``<stem>_innovations.csv`` and ``<stem>_rejected.csv`` (gated
     measurements). All files are written atomically, sidecars first; on an
     error none is left.
+
+    ``odometer_path``: odometer CSV (:func:`strapdown.io.read_odometer`).
+    ``[integration] zupt = "detect"``: zero-velocity updates at the standstills
+    found by :func:`strapdown.estimation.zupt.detect_standstill` (noise σ from
+    the table's ARW/VRW times ``zupt_noise_scale``), ``zupt_rate`` epochs per
+    second, half a window trimmed from each end.
     """
     for key in navigator:
         if key != "coning_samples":
@@ -417,7 +440,23 @@ def run_navigate_aided(imu_path: str | Path, init: str, gnss_path: str | Path,
                              coning_samples=overrides.get("coning_samples")
                              or navigator.get("coning_samples"), source=source)
     gnss, ginfo = prepare_gnss(gnss_path, float(t[0]), float(t[-1]), integration)
-    res = integrate((t, dth, dv), gnss, pva, cfg)
+    odometer, n_odo = None, 0
+    if odometer_path is not None:
+        odometer = read_odometer(odometer_path)
+        n_odo = len(odometer)
+        inside = (odometer.index >= t[0]) & (odometer.index <= t[-1])
+        odometer = odometer[inside]      # the IMU span decides; counted in the summary
+    zupt, n_still = None, 0
+    if integration["zupt"] == "detect":
+        root_f = math.sqrt(1.0 / float(np.median(np.diff(t))))
+        k = integration["zupt_noise_scale"] * root_f
+        still = detect_standstill(t, dth, dv, window=integration["zupt_window"],
+                                  sigma_gyro=k * cfg.arw, sigma_accel=k * cfg.vrw)
+        n_still = len(still)
+        zupt = standstill_epochs(still, integration["zupt_rate"],
+                                 margin=0.5 * integration["zupt_window"])
+        zupt = zupt[(zupt.index > t[0]) & (zupt.index <= t[-1])]
+    res = integrate((t, dth, dv), gnss, pva, cfg, odometer=odometer, zupt=zupt)
     if getattr(cfg, "smooth", False):
         smoothed = getattr(res, "smoothed", None)
         if not isinstance(smoothed, pd.DataFrame) or smoothed.empty:
@@ -464,6 +503,10 @@ def run_navigate_aided(imu_path: str | Path, init: str, gnss_path: str | Path,
         "imu": str(imu_path), "kind": imu.kind, "samples": len(t), "gnss": str(gnss_path),
         "gnss_epochs": ginfo["epochs"], "gnss_epochs_used": ginfo["used_epochs"],
         "gnss_stale": ginfo["stale"], "gnss_velocity": ginfo["velocity"],
+        "odometer": None if odometer_path is None else str(odometer_path),
+        "odometer_epochs": n_odo,
+        "odometer_epochs_used": 0 if odometer is None else len(odometer),
+        "zupt_standstills": n_still, "zupt_epochs": 0 if zupt is None else len(zupt),
         "mode": "aided", "output": kind, "rows": len(traj), "out": str(out),
         "sidecars": {k: str(v) for k, v in side.items()},
         "t0": float(traj.index[0]), "t1": float(traj.index[-1]),
