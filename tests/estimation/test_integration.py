@@ -218,6 +218,22 @@ def test_other_filters_run(drive, nominal, kw):
     assert np.sqrt(np.mean(np.sum(e[60:, :2] ** 2, axis=1))) < 1.5
 
 
+def test_set_membership_bounds_contain_the_error(drive, nominal):
+    """Set-membership integration over the whole drive: the true navigation error lies
+    inside the projected bound (semi-axis) of every state at every epoch, and the centre
+    is a usable estimate (the weighted-trace criterion keeps the attitude bounds finite:
+    with the plain trace the heading bound grew to hundreds of degrees)."""
+    imu, gnss, _, _, _ = nominal
+    res = integrate(imu, gnss, drive["pva"],
+                    IntegrationConfig(**{**CFG.__dict__, "filter": "set-membership"}))
+    e = errors(drive, res.epochs)
+    bound = res.sigma.to_numpy()[:, :9]
+    assert np.all(np.abs(e) <= bound)
+    assert np.degrees(np.sqrt(np.mean(e[60:, 8] ** 2))) < 1.0
+    assert np.degrees(bound[-1, 8]) < 15.0
+    assert np.sqrt(np.mean(np.sum(e[60:, :2] ** 2, axis=1))) < 1.5
+
+
 def test_smoother_beats_filter_and_bridges_outage(drive):
     """RTS smoothing (closed loop): smaller errors overall, much smaller inside a GNSS outage.
 

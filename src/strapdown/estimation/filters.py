@@ -694,7 +694,8 @@ class SetMembershipFilter:
     .. math:: P^- = (1 + 1/p)\\, \\Phi P \\Phi^T + (1 + p)\\, G Q G^T,\\quad
               p = \\sqrt{\\operatorname{tr}(\\Phi P \\Phi^T) / \\operatorname{tr}(G Q G^T)}
 
-    (p minimises the trace of the bound).
+    (p minimises the trace of the bound; with ``scale`` the weighted trace
+    ``tr(D⁻¹ P D⁻¹)``, ``D = diag(scale)``, see below).
 
     Update with ``z = H x + v``: ``kind="ellipsoid"``: ``vᵀ R⁻¹ v ≤ 1``;
     ``kind="box"``: ``|v_i| ≤ r_i`` (``R`` is then the vector of half-widths and
@@ -705,12 +706,19 @@ class SetMembershipFilter:
     centre ``x + K ν`` and shape ``(1 - νᵀS⁻¹ν)(W - K H W)``; λ minimises the
     trace (``criterion="trace"``) or log-determinant (``"det"``) of the shape.
     If no λ improves on the prior ellipsoid it is kept (always a valid bound).
+
+    ``scale``: typical magnitudes of the state components (e.g. their initial
+    σ). The trace criterion adds squared semi-axes, so with states in mixed
+    units (metres and radians) it would ignore the small-unit states and let
+    their bounds grow without limit; the weighted trace ``tr(D⁻¹ P D⁻¹)``
+    makes it unit-free. The determinant criterion is invariant to the
+    scaling already.
     If ``νᵀS⁻¹ν > 1`` for some λ the intersection is empty: the measurement is
     inconsistent with the declared bounds, it is rejected and reported
     (``accepted=False``, counted in ``n_rejected``).
     """
 
-    def __init__(self, x0, P0, *, criterion: str = "trace"):
+    def __init__(self, x0, P0, *, criterion: str = "trace", scale=None):
         self.x = _as_vec(x0).copy()
         self.n = self.x.size
         P0 = np.asarray(P0, dtype=float)
@@ -720,6 +728,10 @@ class SetMembershipFilter:
         if criterion not in ("trace", "det"):
             raise ValueError("criterion must be 'trace' or 'det'")
         self.criterion = criterion
+        w = np.ones(self.n) if scale is None else _as_vec(scale)
+        if w.shape != (self.n,) or not np.all(np.isfinite(w) & (w > 0)):
+            raise ValueError("scale must be n finite values > 0")
+        self._w = 1.0 / w ** 2          # weights of the diagonal in the trace criterion
         self.n_updates = 0
         self.n_rejected = 0
 
@@ -741,7 +753,7 @@ class SetMembershipFilter:
         A = Phi @ self.P @ Phi.T
         Q = _as_mat(Q)
         B = Q if G is None else np.asarray(G, float).reshape(self.n, -1) @ Q @ np.asarray(G, float).reshape(self.n, -1).T
-        ta, tb = float(np.trace(A)), float(np.trace(B))
+        ta, tb = float(np.diagonal(A) @ self._w), float(np.diagonal(B) @ self._w)
         self.x = Phi @ self.x
         if tb <= 0.0:
             self.P = A
@@ -763,7 +775,7 @@ class SetMembershipFilter:
 
     def _objective(self, P):
         if self.criterion == "trace":
-            return float(np.trace(P))
+            return float(np.diagonal(P) @ self._w)
         sign, ld = np.linalg.slogdet(P)
         return ld if sign > 0 else np.inf
 

@@ -112,7 +112,8 @@ class IntegrationConfig:
         ``"kf"``, ``"sequential"``, ``"adaptive"``, ``"jazwinski"`` or
         ``"set-membership"`` (then σ outputs are the semi-axes of the bounding
         ellipsoid, not standard deviations; bounds are ``chi2(p, m)`` times
-        the covariances given here, ``p = gate_probability`` or 0.9973).
+        the covariances given here, ``p = gate_probability`` or 0.9973; the
+        trace criterion is weighted by the initial σ so that it is unit-free).
         ``"adaptive"``: :class:`AdaptiveKalmanFilter` ``mode="q"`` (window 20,
         ``Q̂ = K Ĉ_ν Kᵀ`` when it exceeds the nominal per-epoch ``Q_k``; the
         ``"scale"`` fading factor on the whole ``P`` diverged on the test drive).
@@ -378,7 +379,7 @@ def _make_filter(cfg: IntegrationConfig, P0: np.ndarray):
         return AdaptiveKalmanFilter(x0, P0, gate_probability=gp, mode="q", window=20)
     if cfg.filter == "jazwinski":
         return JazwinskiFilter(x0, P0, gate_probability=gp)
-    return SetMembershipFilter(x0, P0 * _smf_scale(cfg, n))
+    return SetMembershipFilter(x0, P0 * _smf_scale(cfg, n), scale=np.sqrt(np.diag(P0)))
 
 
 def _psd_sqrt(A: np.ndarray) -> np.ndarray:
