@@ -8,7 +8,7 @@ from scipy.stats import chi2
 
 from strapdown.errors import InputError
 from strapdown.estimation.error_model import ErrorModel, nav_state_error
-from strapdown.estimation.integration import IntegrationConfig, _fill_F_nb, integrate
+from strapdown.estimation.integration import IntegrationConfig, integrate
 from strapdown.imu import ImuModel, TriadErrors
 from strapdown.motion.aiding import simulate_gnss
 from strapdown.motion.profile import Accelerate, Cruise, Hold, Profile, Start, Turn
@@ -81,17 +81,6 @@ def errors(drive, frame):
 def nominal(drive):
     imu, gnss, bg, ba = simulate(drive, 1)
     return imu, gnss, bg, ba, integrate(imu, gnss, drive["pva"], CFG)
-
-
-def test_kernel_F_matches_error_model():
-    q = rot.quat_from_rph(0.1, -0.2, 2.0)
-    row = np.r_[0, 0.7, 0.2, 500.0, 30.0, -20.0, 2.0, q]
-    f, w = np.array([0.3, -0.5, -9.7]), np.array([0.01, -0.02, 0.1])
-    for n, mdl in ((15, "random_walk"), (21, "gauss_markov")):
-        F = np.empty((n, n))
-        tau = 300.0 if mdl == "gauss_markov" else 0.0
-        _fill_F_nb(F, row, f, w, n, tau, tau)
-        np.testing.assert_allclose(F, ErrorModel(n, mdl, mdl, 300.0).F(row, f, w), atol=1e-13)
 
 
 def test_accuracy_and_heading(drive, nominal):

@@ -1,7 +1,7 @@
 """Numba kernels of :mod:`.integration`: error-model ``F``, covariance propagation, KF steps.
 
-- :func:`_fill_F_nb`: phi-angle error model (same equations as :meth:`ErrorModel.F`;
-  Groves 2nd ed. eq. 14.63-14.71, Titterton & Weston ch. 12).
+- :func:`_fill_F_nb`: phi-angle error model, the equations of the :mod:`.error_model` notes
+  (:meth:`ErrorModel.F` calls it; Groves 2nd ed. eq. 14.63-14.71, Titterton & Weston ch. 12).
 - :func:`_propagate_nb`: per covariance interval ``Phi = I + F T + (F T)^2 / 2``,
   ``Q <- Phi (Q + D/2) Phi^T + D/2`` (trapezoid, ``D = diag(qdiag) T``) and
   ``Phi_tot <- Phi Phi_tot``, exploiting the block structure: the sensor rows of
@@ -31,7 +31,7 @@ from ..mechanization._attitude_kernels import y_from_quat_nb
 
 @njit(cache=True)
 def _fill_F_nb(F, row, f_b, w_b, n, tau_g, tau_a):
-    """Phi-angle error model ``F`` (same equations as :meth:`ErrorModel.F`)."""
+    """Phi-angle error model ``F`` (n, n) in place (:mod:`.error_model` notes)."""
     _fill_F_ws(F, row, f_b, w_b, n, tau_g, tau_a, np.empty((6, 3, 3)))
 
 

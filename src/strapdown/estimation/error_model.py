@@ -70,6 +70,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import earth
 from .. import rotation as rot
+from ._integration_kernels import _fill_F_nb
 
 __all__ = ["ErrorModel", "ErrorModelNoise", "BIAS_MODELS", "nav_state_error"]
 
@@ -228,74 +229,15 @@ class ErrorModel:
             Specific force [m/s^2] and angular rate [rad/s] in body axes (the
             compensated sensor output over the interval, e.g. ``dv / dt``).
         """
-        lat, _, h, v, c = _nav_parts(nav_state)
-        f_b = np.asarray(f_b, dtype=float).reshape(3)
-        w_ib_b = np.asarray(w_ib_b, dtype=float).reshape(3)
-        r_m, r_n = (float(x) for x in earth.radii_of_curvature(lat))
-        rm, rn = r_m + h, r_n + h
-        sl, cl, tl = np.sin(lat), np.cos(lat), np.tan(lat)
-        om = earth.RATE
-        vn, ve, vd = v
-        w_ie = np.array([om * cl, 0.0, -om * sl])
-        w_en = np.array([ve / rn, -vn / rm, -ve * tl / rn])
-        f_n = c @ f_b
-
-        # derivatives with respect to the position error [dr_N, dr_E, dr_D]
-        # (dlat = dr_N / rm, dh = -dr_D); columns: dr_N, dr_E, dr_D
-        d_wie = np.zeros((3, 3))
-        d_wie[0, 0] = -om * sl / rm
-        d_wie[2, 0] = -om * cl / rm
-        d_wen_r = np.zeros((3, 3))
-        d_wen_r[0, 2] = ve / rn ** 2            # d/dh of ve/rn = -ve/rn^2, dh = -dr_D
-        d_wen_r[1, 2] = -vn / rm ** 2
-        d_wen_r[2, 0] = -ve / (rn * cl ** 2) / rm
-        d_wen_r[2, 2] = -ve * tl / rn ** 2
-        d_wen_v = np.zeros((3, 3))               # columns dv_N, dv_E, dv_D
-        d_wen_v[0, 1] = 1.0 / rn
-        d_wen_v[1, 0] = -1.0 / rm
-        d_wen_v[2, 1] = -tl / rn
-
-        # gravity gradient of the navigator's normal gravity (quadratic in h: the
-        # central difference is exact in h)
-        g_h = float(earth.normal_gravity(lat, h + 1.0) - earth.normal_gravity(lat, h - 1.0)) / 2
-        dl = 1e-6
-        g_lat = float(earth.normal_gravity(lat + dl, h) - earth.normal_gravity(lat - dl, h)) \
-            / (2 * dl)
-
-        F = np.zeros((self.n, self.n))
-        ip, iv, ia = self.index["pos"], self.index["vel"], self.index["att"]
-        ibg, iba = self.index["gyro_bias"], self.index["accel_bias"]
-        # position
-        frr = np.zeros((3, 3))
-        frr[0, 0] = -vd / rm
-        frr[0, 2] = vn / rm
-        frr[1, 0] = ve * tl / rm
-        frr[1, 1] = -(vd / rn + vn * tl / rm)
-        frr[1, 2] = ve / rn
-        F[ip, ip] = frr
-        F[ip, iv] = np.eye(3)
-        # velocity
-        sk_v = _skew(v)
-        fvr = sk_v @ (2.0 * d_wie + d_wen_r)       # -(2 dw_ie + dw_en) x v = v x (...)
-        fvr[2, 0] += g_lat / rm
-        fvr[2, 2] += -g_h                          # dg_D = g_h dh = -g_h dr_D
-        F[iv, ip] = fvr
-        F[iv, iv] = -_skew(2.0 * w_ie + w_en) + sk_v @ d_wen_v
-        F[iv, ia] = _skew(f_n)
-        F[iv, iba] = c
-        # attitude
-        F[ia, ip] = d_wie + d_wen_r
-        F[ia, iv] = d_wen_v
-        F[ia, ia] = -_skew(w_ie + w_en)
-        F[ia, ibg] = -c
-        # sensor states
-        if self.gyro_bias == "gauss_markov":
-            F[ibg, ibg] = -np.eye(3) / self.gyro_tau
-        if self.accel_bias == "gauss_markov":
-            F[iba, iba] = -np.eye(3) / self.accel_tau
-        if self.states == 21:
-            F[ia, self.index["gyro_scale"]] = -c @ np.diag(w_ib_b)
-            F[iv, self.index["accel_scale"]] = c @ np.diag(f_b)
+        lat, lon, h, v, c = _nav_parts(nav_state)
+        row = np.r_[0.0, lat, lon, h, v, rot.quat_from_mat(c)]
+        F = np.empty((self.n, self.n))
+        # one implementation of the equations (module notes), shared with the
+        # integration's covariance kernel
+        _fill_F_nb(F, row, np.ascontiguousarray(f_b, dtype=float).reshape(3),
+                   np.ascontiguousarray(w_ib_b, dtype=float).reshape(3), self.n,
+                   self.gyro_tau if self.gyro_bias == "gauss_markov" else 0.0,
+                   self.accel_tau if self.accel_bias == "gauss_markov" else 0.0)
         return F
 
     def G(self, nav_state: Any, f_b: ArrayLike | None = None,

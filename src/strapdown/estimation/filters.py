@@ -468,33 +468,40 @@ class SequentialKalmanFilter(KalmanFilter):
 class AdaptiveKalmanFilter(KalmanFilter):
     """Innovation-based adaptive Kalman filter (thesis eq. 3.27-3.28; Mehra 1970; Mohamed & Schwarz 1999).
 
-    The innovation covariance is estimated from the innovation sequence
-    (thesis eq. 3.28)
+    The innovation statistics ``M[ν νᵀ]`` are estimated from the innovation
+    sequence (thesis eq. 3.28), over all past epochs (``window=None``, growing
+    mean) or the last ``window`` of them (sliding window). Two corrections:
 
-    .. math:: \\hat C_\\nu = \\frac{1}{N} \\sum_{j} \\nu_j \\nu_j^T
-
-    over all past innovations (``window=None``, growing mean) or the last
-    ``window`` of them (sliding window).  Two corrections are offered:
-
-    ``mode="q"`` (default, thesis eq. 3.27, Mohamed & Schwarz 1999 eq. 26):
-        the process-noise term of the a-priori covariance is replaced by
-        ``Q̂ = K Ĉ_ν Kᵀ`` (K = last gain), i.e.
-        ``P⁻ = Φ P Φᵀ + max-trace(G Q Gᵀ, K Ĉ_ν Kᵀ)`` — the nominal G Q Gᵀ
-        is used while fewer than ``min_samples`` innovations are stored or
-        when its trace exceeds that of Q̂ (so the adaptation only inflates).
-        Q̂ is PSD by construction (a congruence of an average of outer products).
+    ``mode="q"`` (default, thesis eq. 3.27; Mohamed & Schwarz 1999 eq. 26-28):
+        the process noise is corrected by the innovation statistics mapped
+        into the state by the gains actually used. Per epoch ``j`` (all
+        accepted updates between two predictions, of any measurement type),
+        ``Δx_j = Σ K ν`` is the total state correction and
+        ``ΔP_j = Σ K S Kᵀ`` (= ``P⁻ - P⁺``) its covariance predicted by the
+        filter; ``E[Δx Δxᵀ] = ΔP`` when the filter is consistent
+        (``M[ν νᵀ] = S``). The excess ``Q̂ = (1/N) Σ_j (Δx_j Δx_jᵀ - ΔP_j)``
+        is the thesis's ``K (Ĉ_ν - S) Kᵀ`` and the a-priori covariance is
+        ``P⁻ = Φ P Φᵀ + Q + diag(max(0, diag Q̂))``. Each innovation is
+        multiplied by its own gain, so position and velocity innovations (of
+        different units) are never pooled; the comparison is state by state
+        (unit-free); the result is PSD; and once the inflated ``P`` matches
+        the actual innovations the excess vanishes (no ratchet: the plain
+        ``K Ĉ_ν Kᵀ`` of Mohamed & Schwarz equals ``P⁻ - P⁺`` for *any*
+        consistent ``Q``, so taking the larger of it and ``Q`` only grows).
+        The nominal ``Q`` is used while fewer than ``min_samples`` epochs are
+        stored.
     ``mode="scale"`` (covariance matching / fading factor):
         ``α = max(1, (tr Ĉ_ν - tr R) / tr(H P⁻ Hᵀ))`` and ``P⁻ ← α P⁻``
-        before the gain is computed.
+        before the gain is computed, with ``Ĉ_ν`` kept per measurement
+        ``channel`` (default: the measurement dimension).
 
-    Caveat (observed in development runs): Q̂ lies in the range of K, so it
-    cannot inflate states that are not directly measured.  On a
+    Caveat (observed in development runs): ``Q̂`` lies in the span of the
+    corrections, so states that no measurement corrects are not inflated. On a
     constant-velocity model with position-only fixes and Q 100x too small the
-    ``"q"`` mode diverged, and ``"scale"`` held only ~80 % of errors inside
-    3σ.  With position+velocity fixes both modes stay consistent (see the tests).
+    ``"scale"`` mode held only ~80 % of the errors inside 3σ; with
+    position+velocity fixes both modes stay consistent (see the tests).
 
     Innovations rejected by the gate are not added to the statistics.
-    Only measurements of a constant dimension m enter the statistics.
     """
 
     def __init__(self, x0, P0, *, window: int | None = 20, mode: str = "q",
@@ -507,45 +514,62 @@ class AdaptiveKalmanFilter(KalmanFilter):
         self.window = window
         self.mode = mode
         self.min_samples = int(min_samples)
-        self._buf: deque = deque(maxlen=window)
-        self._sum = None
-        self._count = 0
-        self._K = None
+        self._stats: dict = {}           # channel -> [deque of outer products, sum, count]
+        self._dx = None                  # correction accumulated since the last predict
+        self._dP = None                  # its predicted covariance (sum of P⁻ - P⁺)
+        self._q_add = None               # adapted addition to the diagonal of Q
         self.alpha = 1.0
         self.Q_hat = None
 
-    def _c_nu(self):
+    def _add(self, channel, v) -> None:
+        outer = np.outer(v, v)
+        st = self._stats.get(channel)
+        if st is None or st[1].shape != outer.shape:
+            st = self._stats[channel] = [deque(maxlen=self.window), np.zeros_like(outer), 0]
         if self.window is None:
-            return None if self._count == 0 else self._sum / self._count, self._count
-        if not self._buf:
-            return None, 0
-        return np.mean(np.array(self._buf), axis=0), len(self._buf)
-
-    def _add(self, nu) -> None:
-        outer = np.outer(nu, nu)
-        if self.window is None:
-            if self._sum is not None and self._sum.shape != outer.shape:
-                return
-            self._sum = outer if self._sum is None else self._sum + outer
-            self._count += 1
+            st[1] = st[1] + outer
         else:
-            if self._buf and self._buf[0].shape != outer.shape:
-                return
-            self._buf.append(outer)
+            st[0].append(outer)
+        st[2] += 1
+
+    def _add_excess(self, E) -> None:
+        """Store one epoch's ``Δx Δxᵀ - ΔP`` (channel ``"dx"``)."""
+        st = self._stats.get("dx")
+        if st is None:
+            st = self._stats["dx"] = [deque(maxlen=self.window), np.zeros_like(E), 0]
+        if self.window is None:
+            st[1] = st[1] + E
+        else:
+            st[0].append(E)
+        st[2] += 1
+
+    def _mean(self, channel):
+        """``(mean outer product, count)`` of a channel's statistics (``None, 0`` if empty)."""
+        st = self._stats.get(channel)
+        if st is None or st[2] == 0:
+            return None, 0
+        if self.window is None:
+            return st[1] / st[2], st[2]
+        return np.mean(np.array(st[0]), axis=0), len(st[0])
 
     def predict(self, Phi, Q, G=None) -> None:
         """``P⁻ = Φ P Φᵀ + Q_eff`` with ``Q_eff`` from thesis eq. 3.27 (see class doc)."""
         Phi = np.asarray(Phi, dtype=float)
         Qn = self._process_noise(Q, G)
         Qeff = Qn
-        C, cnt = self._c_nu()
-        if self.mode == "q" and self._K is not None and C is not None and cnt >= self.min_samples \
-                and C.shape[0] == self._K.shape[1]:
-            Qh = self._K @ C @ self._K.T
-            Qh = 0.5 * (Qh + Qh.T)
-            self.Q_hat = Qh
-            if np.trace(Qh) > np.trace(Qn):
-                Qeff = Qh
+        if self.mode == "q":
+            if self._dx is not None:
+                self._add_excess(np.outer(self._dx, self._dx) - self._dP)
+                self._dx = self._dP = None
+                Eh, cnt = self._mean("dx")
+                if cnt >= self.min_samples:
+                    if self._q_add is None:
+                        self._q_add = np.zeros(self.n)
+                    gain = 1.0 / (cnt if self.window is None else self.window)
+                    self._q_add = np.maximum(0.0, self._q_add + gain * np.diagonal(Eh))
+            if self._q_add is not None:
+                self.Q_hat = np.diag(self._q_add)
+                Qeff = Qn + self.Q_hat
         x_f, P_f = self.x, self.P
         self.x = Phi @ self.x
         self.P = Phi @ self.P @ Phi.T + Qeff
@@ -553,10 +577,16 @@ class AdaptiveKalmanFilter(KalmanFilter):
         if self.history is not None:
             self.history.add_prediction(x_f, P_f, Phi, self.x, self.P)
 
-    def update(self, z, H, R) -> UpdateRecord:
+    def update(self, z, H, R, channel=None) -> UpdateRecord:
+        """Kalman update (:meth:`KalmanFilter.update`) feeding the innovation statistics.
+
+        ``channel``: key of the measurement type for ``mode="scale"`` (e.g.
+        ``"gnss_pos"``); default the measurement dimension.
+        """
         zv = _as_vec(z)
+        key = zv.size if channel is None else channel
         if self.mode == "scale":
-            C, cnt = self._c_nu()
+            C, cnt = self._mean(key)
             Hm = np.asarray(H, dtype=float).reshape(zv.size, self.n)
             Rm = _as_mat(R)
             self.alpha = 1.0
@@ -565,11 +595,16 @@ class AdaptiveKalmanFilter(KalmanFilter):
                 if hph > 0:
                     self.alpha = max(1.0, (float(np.trace(C)) - float(np.trace(Rm))) / hph)
                     self.P = self.alpha * self.P
+        x_before, P_before = self.x.copy(), self.P.copy()
         rec = super().update(z, H, R)
         if rec.accepted:
-            self._add(rec.innovation)
-            self._K = rec.gain
-        rec.info.update(alpha=self.alpha, n_stat=self._c_nu()[1])
+            if self.mode == "scale":
+                self._add(key, rec.innovation)
+            else:
+                dx, dP = self.x - x_before, P_before - self.P
+                self._dx = dx if self._dx is None else self._dx + dx
+                self._dP = dP if self._dP is None else self._dP + dP
+        rec.info.update(alpha=self.alpha, n_stat=self._mean("dx" if self.mode == "q" else key)[1])
         return rec
 
 

@@ -80,8 +80,8 @@ from .._earth_kernels import radii_of_curvature_nb
 from ..errors import InputError
 from ..mechanization import _nav_kernels as nk
 from ..mechanization.navigator import Navigator, NavigatorConfig, trajectory_frame
-from ._integration_kernels import (_correct_nb, _fill_F_nb, _gnss_meas_nb,  # noqa: F401
-                                   _intervals_nb, _kf_predict_nb, _kf_update_nb, _propagate_nb)
+from ._integration_kernels import (_correct_nb, _gnss_meas_nb, _intervals_nb, _kf_predict_nb,
+                                   _kf_update_nb, _propagate_nb)
 from .error_model import ErrorModel
 from .filters import (AdaptiveKalmanFilter, FilterDivergenceError, JazwinskiFilter,
                       KalmanFilter, SequentialKalmanFilter, SetMembershipFilter)
@@ -114,9 +114,10 @@ class IntegrationConfig:
         ellipsoid, not standard deviations; bounds are ``chi2(p, m)`` times
         the covariances given here, ``p = gate_probability`` or 0.9973; the
         trace criterion is weighted by the initial σ so that it is unit-free).
-        ``"adaptive"``: :class:`AdaptiveKalmanFilter` ``mode="q"`` (window 20,
-        ``Q̂ = K Ĉ_ν Kᵀ`` when it exceeds the nominal per-epoch ``Q_k``; the
-        ``"scale"`` fading factor on the whole ``P`` diverged on the test drive).
+        ``"adaptive"``: :class:`AdaptiveKalmanFilter` ``mode="q"`` (window 20
+        epochs, ``Q̂`` from the per-epoch state corrections raises the diagonal
+        of the nominal per-epoch ``Q_k`` where it exceeds it; the ``"scale"``
+        fading factor on the whole ``P`` diverged on the test drive).
         ``"jazwinski"``: :class:`JazwinskiFilter` with the noise-input matrix
         ``G = Q_k^{1/2}`` (eigen square root of the accumulated per-epoch
         ``Q_k``) and ``Q₀ = I``, so ``P⁻ = Φ P Φᵀ + (1 + q̂) Q_k``: q̂ estimates
@@ -636,6 +637,8 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
                     continue
                 if smf:
                     rec = filt.update(z, H, R * _smf_scale(cfg, m))
+                elif isinstance(filt, AdaptiveKalmanFilter):
+                    rec = filt.update(z, H, R, channel=name)
                 else:
                     rec = filt.update(z, H, R)
                 record_update(te, name, row, rec.innovation, rec.S, bool(rec.accepted), rec.nis,
