@@ -159,13 +159,30 @@ def test_demo_json(tmp_path):
     res = runner.invoke(app, ["demo", "--json", "--out", str(tmp_path)])
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
-    rows = {(r["scenario"], r["algorithm"]): r for r in out["errors"]}
+    s = out["summary"]
+    assert s["filter"] == "adaptive" and s["states"] == 21
+    for key in ("horizontal_rms_m", "horizontal_max_m", "vertical_rms_m", "vertical_max_m",
+                "velocity_rms_mps", "tilt_rms_deg", "heading_rms_deg", "outage_drift_m",
+                "rejected", "samples_per_s"):
+        assert np.isfinite(s[key]), key
+    # the drift at the end of the outage is the largest horizontal error of the flight
+    assert s["outage_drift_m"] == pytest.approx(s["horizontal_max_m"], rel=0.05)
+    assert [c["filter"] for c in out["comparison"]] == ["kf"]
+    rows = {(r["scenario"], r["algorithm"]): r for r in out["closed_form"]}
     assert rows[("stationary", "rotvec 2-sample")]["pos_err_m"] < 1e-3
     # coning: the 1-sample algorithm drifts far more than the 2-sample one
     c1 = rows[("coning 1deg 1Hz", "rotvec 1-sample")]["att_err_arcsec"]
     c2 = rows[("coning 1deg 1Hz", "rotvec 2-sample")]["att_err_arcsec"]
     assert c1 > 100 * c2
-    assert (tmp_path / "demo_errors.csv").exists()
+    for name in ("report.html", "metrics.csv", "closed_form_errors.csv"):
+        assert (tmp_path / name).exists()
+
+
+def test_demo_text(tmp_path):
+    res = runner.invoke(app, ["demo", "--no-closed-form"])
+    assert res.exit_code == 0, res.output
+    assert "horizontal RMS" in res.stdout and "adaptive" in res.stdout
+    assert "Closed-form" not in res.stdout
 
 
 def test_help_lists_commands():
