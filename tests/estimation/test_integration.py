@@ -119,6 +119,52 @@ def test_nees_monte_carlo(drive):
     assert 0.7 * 9 < avg.mean() < 1.3 * 9, avg.mean()
 
 
+def test_nis_monte_carlo(drive):
+    """GNSS position and velocity NIS averaged over 10 seeds inside chi2(30)/10 bounds."""
+    nis = {"gnss_pos": [], "gnss_vel": []}
+    for seed in range(10):
+        imu, gnss = simulate(drive, 10 + seed)[:2]
+        inn = integrate(imu, gnss, drive["pva"], CFG).innovations
+        for k in nis:
+            nis[k].append(inn.loc[inn["type"] == k, "nis"].to_numpy()[30:])
+    lo, hi = chi2.ppf([0.005, 0.995], 30) / 10
+    for k, v in nis.items():
+        avg = np.array(v).mean(axis=0)
+        assert np.mean((avg > lo) & (avg < hi)) > 0.95, k
+        assert 0.85 * 3 < avg.mean() < 1.15 * 3, (k, avg.mean())
+
+
+def test_21_states_scale_factors_converge_and_nees(drive):
+    """21 states, IMU with random scale factors (drawn per seed with the filter's initial σ,
+    1000 ppm): all scale-factor estimates lie within 3σ of the truth, and those the drive
+    excites (gyro z, in the turns) are really estimated (σ shrinks);
+    the navigation NEES averaged over 6 seeds is chi2(9)-consistent."""
+    cfg = IntegrationConfig(**{**CFG.__dict__, "states": 21})
+    t = drive["t"]
+    nees, hits = [], []
+    for seed in range(6):
+        rng = np.random.default_rng(100 + seed)
+        sg, sa = 1e-3 * rng.standard_normal(3), 1e-3 * rng.standard_normal(3)
+        imu = ImuModel(TriadErrors(**GYRO, scale_factor=sg), TriadErrors(**ACC, scale_factor=sa),
+                       RATE)
+        g, a = imu.apply(t, *drive["ideal"], rng=np.random.default_rng(seed))
+        gnss = simulate_gnss(drive["truth"], GNSS, np.random.default_rng(1000 + seed))
+        res = integrate((t, g, a), gnss, drive["pva"], cfg)
+        e = errors(drive, res.epochs)[30:]
+        nees.append(np.einsum("ki,kij,kj->k", e, np.linalg.inv(res.covariance[30:, :9, :9]), e))
+        est, sig = res.sensor_errors.iloc[-1], res.sigma.iloc[-1]
+        for i, ax in enumerate("xyz"):
+            hits += [abs(est[f"sg_{ax}"] - sg[i]) < 3 * sig[f"sg_{ax}"],
+                     abs(est[f"sa_{ax}"] - sa[i]) < 3 * sig[f"sa_{ax}"]]
+        for name in ("sg_z",):      # excited by the turns (level drive: sa_z ~ ba_z, inseparable)
+            assert sig[name] < 0.5 * cfg.sigma_gyro_scale, (name, sig[name])
+    assert np.mean(hits) >= 34 / 36
+    avg = np.array(nees).mean(axis=0)
+    lo, hi = chi2.ppf([0.005, 0.995], 54) / 6
+    assert np.mean((avg > lo) & (avg < hi)) > 0.9
+    assert 0.7 * 9 < avg.mean() < 1.3 * 9, avg.mean()
+
+
 def test_bias_estimates_converge(drive, nominal):
     _, _, bg, ba, res = nominal
     est = res.sensor_errors.iloc[-1]
