@@ -239,6 +239,24 @@ def test_bad_gnss_input(drive, nominal, case):
         assert exc.value.row in (6, 7)
 
 
+def test_covariance_repair_is_reported_not_silent(drive, nominal):
+    """GNSS σ of 1 nm (a units mistake): the adaptive filter's covariance loses positive
+    definiteness; each repair is counted in ``diagnostics``, one RuntimeWarning says so,
+    and the solution stays finite."""
+    imu, gnss, _, _, _ = nominal
+    g = gnss.loc[:99.0].copy()
+    g[["sigma_n", "sigma_e", "sigma_d", "sigma_vn", "sigma_ve", "sigma_vd"]] = 1e-9
+    imu = tuple(x[:100 * int(RATE)] for x in imu)
+    cfg = IntegrationConfig(**{**CFG.__dict__, "filter": "adaptive", "gate_probability": None})
+    with pytest.warns(RuntimeWarning, match="covariance repair") as rec:
+        res = integrate(imu, g, drive["pva"], cfg)
+    assert len([w for w in rec if "covariance repair" in str(w.message)]) == 1
+    assert res.diagnostics["covariance_repairs"] > 10
+    assert np.isfinite(res.epochs.to_numpy()).all()
+    clean = integrate(imu, gnss.loc[:99.0], drive["pva"], CFG)
+    assert clean.diagnostics["covariance_repairs"] == 0 and not clean.diagnostics["warnings"]
+
+
 @pytest.mark.parametrize("kw", [dict(filter="sequential"), dict(filter="adaptive"),
                                 dict(filter="jazwinski"),
                                 dict(states=21, dt_cov=0.05),

@@ -67,6 +67,7 @@ from __future__ import annotations
 
 import math
 import time as _time
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -281,6 +282,11 @@ class IntegrationResult:
         ``sensor_errors``) and the smoothed σ of every state (columns
         ``sigma_<state>``). See :func:`_smooth_epochs` for the closed-loop
         treatment. None otherwise.
+    diagnostics : dict
+        ``updates``, ``rejected`` (measurement updates), ``covariance_repairs``
+        (times the filter's covariance lost positive definiteness and its
+        eigenvalues were clipped; also reported by one RuntimeWarning) and the
+        first ``warnings`` messages.
     """
 
     trajectory: pd.DataFrame
@@ -292,6 +298,7 @@ class IntegrationResult:
     covariance: np.ndarray
     timing: dict = field(default_factory=dict)
     smoothed: pd.DataFrame | None = None
+    diagnostics: dict = field(default_factory=dict)
 
 
 # ----------------------------------------------------------------------------- input
@@ -589,91 +596,95 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
             filt._check_cov("update")          # repairs (with a warning) like KalmanFilter
         return nu, S, st != 0, nis, thr
 
-    i = 0
-    n_ev = len(ev_t)
-    while i < n_ev:
-        k = int(ev_k[i])
-        run_to(k)
-        # all events mapped to this IMU sample
-        j = i
-        while j < n_ev and ev_k[j] == k:
-            j += 1
-        if smooth:
-            x_grp, P_grp = filt.x.copy(), filt.P.copy()
-            dx_grp = np.zeros(n)
-        for q in range(i, j):
-            te, kind, row = float(ev_t[q]), int(ev_kind[q]), int(ev_row[q])
-            s = nav._state
-            h, vd = s[nk.S_POS + 2], s[nk.S_VEL + 2]
-            dt_al = te - s[nk.S_T]
-            x_prior = filt.x.copy()
-            upd = []
-            if kind == 0:
-                z, H, zv, Hv = _gnss_meas_nb(s, lever, w_last, g_meas[row], dt_al, n, has_vel)
-                upd.append(("gnss_pos", z, H, g_R[row]))
-                if has_vel:
-                    upd.append(("gnss_vel", zv, Hv, g_Rv[row]))
-            elif kind == 2:
-                z = np.array([h + vd * (-dt_al) - b["alt"][row]])
-                H = np.zeros((1, n))
-                H[0, 2] = -1.0
-                upd.append(("baro", z, H, np.array([[b["sigma_alt"][row] ** 2]])))
-            elif kind == 3:
-                H = np.zeros((3, n))
-                H[:, 3:6] = I_n[:3, :3]
-                upd.append(("zupt", s[nk.S_VEL:nk.S_VEL + 3].copy(), H,
-                            np.eye(3) * zu["sigma_v"][row] ** 2))
-            else:
-                z, H = _body_velocity(model, s, wheel, w_last)
-                if kind == 4:
-                    upd.append(("odometer", z[:1] - od["speed"][row], H[:1],
-                                np.array([[od["sigma_speed"][row] ** 2]])))
+    # covariance repairs (eigenvalue clipping, each a RuntimeWarning of the filter) are
+    # collected and reported once, with their count, in the result's diagnostics
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", RuntimeWarning)
+        i = 0
+        n_ev = len(ev_t)
+        while i < n_ev:
+            k = int(ev_k[i])
+            run_to(k)
+            # all events mapped to this IMU sample
+            j = i
+            while j < n_ev and ev_k[j] == k:
+                j += 1
+            if smooth:
+                x_grp, P_grp = filt.x.copy(), filt.P.copy()
+                dx_grp = np.zeros(n)
+            for q in range(i, j):
+                te, kind, row = float(ev_t[q]), int(ev_kind[q]), int(ev_row[q])
+                s = nav._state
+                h, vd = s[nk.S_POS + 2], s[nk.S_VEL + 2]
+                dt_al = te - s[nk.S_T]
+                x_prior = filt.x.copy()
+                upd = []
+                if kind == 0:
+                    z, H, zv, Hv = _gnss_meas_nb(s, lever, w_last, g_meas[row], dt_al, n, has_vel)
+                    upd.append(("gnss_pos", z, H, g_R[row]))
+                    if has_vel:
+                        upd.append(("gnss_vel", zv, Hv, g_Rv[row]))
+                elif kind == 2:
+                    z = np.array([h + vd * (-dt_al) - b["alt"][row]])
+                    H = np.zeros((1, n))
+                    H[0, 2] = -1.0
+                    upd.append(("baro", z, H, np.array([[b["sigma_alt"][row] ** 2]])))
+                elif kind == 3:
+                    H = np.zeros((3, n))
+                    H[:, 3:6] = I_n[:3, :3]
+                    upd.append(("zupt", s[nk.S_VEL:nk.S_VEL + 3].copy(), H,
+                                np.eye(3) * zu["sigma_v"][row] ** 2))
                 else:
-                    upd.append(("nhc", z[1:], H[1:], np.eye(2) * cfg.nhc_sigma ** 2))
-            for name, z, H, R in upd:
-                m = len(z)
-                if fast:
-                    record_update(te, name, row, *fast_update(z, H, R), m)
-                    continue
-                if smf:
-                    rec = filt.update(z, H, R * _smf_scale(cfg, m))
-                elif isinstance(filt, AdaptiveKalmanFilter):
-                    rec = filt.update(z, H, R, channel=name)
-                else:
-                    rec = filt.update(z, H, R)
-                record_update(te, name, row, rec.innovation, rec.S, bool(rec.accepted), rec.nis,
-                              rec.threshold, m)
-            dx = filt.x.copy()
-            if closed and np.any(dx != x_prior):
-                _correct_navigator(nav, dx)
-                sens[9:] += dx[9:]
-                filt.x[:] = 0.0
-                if smooth:
-                    dx_grp += dx
-            est = nav._state[:11].copy()
-            est[0] = te
-            ref = est.copy()
-            if not closed:
-                est = model.correct(est, dx)
-            est = _extrapolate(est, dt_al)
-            ep_rows.append(est)
-            sens_rows.append((sens[9:] + filt.x[9:]) if closed else filt.x[9:].copy())
-            cov_rows.append(filt.P.copy())
-        if smooth:
-            # moments of the error of the *reference* solution of the group (closed loop:
-            # the fed-back solution, whose error has the filtered mean filt.x = 0 and the
-            # prior mean x_prior - dx_grp; open loop: the free INS, dx_grp = 0)
-            sm["xf"].append(filt.x.copy())
-            sm["Pf"].append(filt.P.copy())
-            sm["xp"].append(x_grp - dx_grp)
-            sm["Pp"].append(P_grp)
-            sm["Phi"].append(phi_acc[0])
-            sm["ref"].append(ref)
-            sm["dt"].append(dt_al)
-            sm["sens"].append(sens.copy() if closed else np.zeros(n))
-            phi_acc[0] = I_n.copy()
-        i = j
-    run_to(len(t) - 1)
+                    z, H = _body_velocity(model, s, wheel, w_last)
+                    if kind == 4:
+                        upd.append(("odometer", z[:1] - od["speed"][row], H[:1],
+                                    np.array([[od["sigma_speed"][row] ** 2]])))
+                    else:
+                        upd.append(("nhc", z[1:], H[1:], np.eye(2) * cfg.nhc_sigma ** 2))
+                for name, z, H, R in upd:
+                    m = len(z)
+                    if fast:
+                        record_update(te, name, row, *fast_update(z, H, R), m)
+                        continue
+                    if smf:
+                        rec = filt.update(z, H, R * _smf_scale(cfg, m))
+                    elif isinstance(filt, AdaptiveKalmanFilter):
+                        rec = filt.update(z, H, R, channel=name)
+                    else:
+                        rec = filt.update(z, H, R)
+                    record_update(te, name, row, rec.innovation, rec.S, bool(rec.accepted), rec.nis,
+                                  rec.threshold, m)
+                dx = filt.x.copy()
+                if closed and np.any(dx != x_prior):
+                    _correct_navigator(nav, dx)
+                    sens[9:] += dx[9:]
+                    filt.x[:] = 0.0
+                    if smooth:
+                        dx_grp += dx
+                est = nav._state[:11].copy()
+                est[0] = te
+                ref = est.copy()
+                if not closed:
+                    est = model.correct(est, dx)
+                est = _extrapolate(est, dt_al)
+                ep_rows.append(est)
+                sens_rows.append((sens[9:] + filt.x[9:]) if closed else filt.x[9:].copy())
+                cov_rows.append(filt.P.copy())
+            if smooth:
+                # moments of the error of the *reference* solution of the group (closed loop:
+                # the fed-back solution, whose error has the filtered mean filt.x = 0 and the
+                # prior mean x_prior - dx_grp; open loop: the free INS, dx_grp = 0)
+                sm["xf"].append(filt.x.copy())
+                sm["Pf"].append(filt.P.copy())
+                sm["xp"].append(x_grp - dx_grp)
+                sm["Pp"].append(P_grp)
+                sm["Phi"].append(phi_acc[0])
+                sm["ref"].append(ref)
+                sm["dt"].append(dt_al)
+                sm["sens"].append(sens.copy() if closed else np.zeros(n))
+                phi_acc[0] = I_n.copy()
+            i = j
+        run_to(len(t) - 1)
 
     names = state_names(n)
     traj = trajectory_frame(np.vstack(traj_parts) if traj_parts else np.empty((0, 14)))
@@ -691,11 +702,21 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
     innov_df = pd.DataFrame(innov, columns=icols)
     rej_df = pd.DataFrame(rejected, columns=["t", "type", "row", "nis", "threshold"])
     smoothed = _smooth_epochs(sm, model, names) if smooth else None
+    repairs = [str(w.message) for w in caught if issubclass(w.category, RuntimeWarning)]
+    for w in caught:
+        if not issubclass(w.category, RuntimeWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    if repairs:
+        warnings.warn(f"integrate: {len(repairs)} covariance repair(s) or numerical warnings; "
+                      f"first: {repairs[0]}", RuntimeWarning, stacklevel=2)
+    diagnostics = dict(updates=int(len(innov_df)), rejected=int(len(rej_df)),
+                       covariance_repairs=int(getattr(filt, "n_repairs", 0)),
+                       warnings=repairs[:20])
     sec = _time.perf_counter() - tic
     return IntegrationResult(traj, epochs, sig_df, sens_df, innov_df, rej_df,
                              cov,
                              dict(seconds=sec, imu_samples=len(t),
-                                  samples_per_second=len(t) / sec), smoothed)
+                                  samples_per_second=len(t) / sec), smoothed, diagnostics)
 
 
 def _body_velocity(model: ErrorModel, s: np.ndarray, wheel: np.ndarray, w_ib_b: np.ndarray

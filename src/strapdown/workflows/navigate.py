@@ -516,6 +516,7 @@ def run_navigate_aided(imu_path: str | Path, init: str, gnss_path: str | Path,
                          "rejected": int(len(res.rejected)), "by_type": counts},
         "config": {f.name: getattr(cfg, f.name) for f in fields(cfg)},
         "timing": res.timing,
+        "covariance_repairs": res.diagnostics.get("covariance_repairs", 0),
         "final": {c: float(last[c]) for c in PVA_COLUMNS},
         "final_sigma": {str(c): float(sigma[c].iloc[-1]) for c in sigma.columns if c != "t"}
         if len(sigma) else {},
