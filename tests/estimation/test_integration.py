@@ -376,7 +376,12 @@ def test_propagation_kernel_matches_dense_numpy(n, tau):
     L = rng.normal(size=(n, n))
     Q0 = L @ L.T * 1e-4
     Phi, Q = np.eye(n), Q0.copy()
-    _propagate_nb(rows, f, w, np.full(K, T), qd, tau, tau, Phi, Q)
+    _propagate_nb(rows, f, w, np.full(K, T), qd, tau, tau, Phi, Q, True)
+    Q_only = Q0.copy()          # covariance-only mode: same Q, Phi left alone
+    Phi_unused = np.eye(n)
+    _propagate_nb(rows, f, w, np.full(K, T), qd, tau, tau, Phi_unused, Q_only, False)
+    np.testing.assert_array_equal(Q_only, Q)
+    np.testing.assert_array_equal(Phi_unused, np.eye(n))
     mdl = "gauss_markov" if tau else "random_walk"
     em = ErrorModel(n, mdl, mdl, tau or None)
     Pr, Qr = np.eye(n), Q0.copy()

@@ -474,8 +474,13 @@ def _correct_nb(s, dx, rep, y):
 
 
 @njit(cache=True, fastmath={"contract", "reassoc", "nsz", "arcp"})   # NaN/inf kept (checked)
-def _propagate_nb(rows, f_b, w_b, dts, qdiag, tau_g, tau_a, Phi_tot, Q_tot):
+def _propagate_nb(rows, f_b, w_b, dts, qdiag, tau_g, tau_a, Phi_tot, Q_tot, with_phi):
     """Accumulate ``Phi_tot``, ``Q_tot`` over intervals, in place (see the module notes).
+
+    The recursion is linear in ``Q_tot``: entered with a covariance ``P`` instead
+    of zeros it returns ``Phi_k P Phi_k^T + Q_k``, the prediction itself. With
+    ``with_phi=False`` the product ``Phi_tot`` is not formed (a quarter of the
+    work: the Kalman filter with a zero state needs only the covariance).
 
     Per interval ``Phi = I + F T + (F T)^2 / 2``, ``Q <- Phi (Q + D/2) Phi^T + D/2``
     (``D = diag(qdiag) T``), ``Phi_tot <- Phi Phi_tot``. With the navigation states ``a`` (9) and sensor states ``b`` (``n - 9``), the
@@ -585,6 +590,8 @@ def _propagate_nb(rows, f_b, w_b, dts, qdiag, tau_g, tau_a, Phi_tot, Q_tot):
         for i in range(n):
             Q_tot[i, i] += 0.5 * qdiag[i] * T
         # Phi_tot: nav rows [A At, A Bt + B Dt], sensor rows D Dt
+        if not with_phi:
+            continue
         for i in range(na):
             for j in range(n):
                 Pa[i, j] = 0.0

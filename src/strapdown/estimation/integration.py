@@ -544,10 +544,19 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
         out_nb = out if len(out) else np.empty((0, 14))
         rows, f_b, w_b, T = _intervals_nb(t[s - 1:e], gi, ai, np.ascontiguousarray(out_nb[:, 0]),
                                           out_nb, last_row, m_cov)
-        Phi = I_n.copy()
-        Q = np.zeros((n, n))
-        _propagate_nb(rows, f_b, w_b, T, qdiag, tau_g, tau_a, Phi, Q)
-        if jaz:
+        if fast and not smooth and not filt.x.any():
+            # closed-loop KF between updates: the state is zero, propagate P in place
+            _propagate_nb(rows, f_b, w_b, T, qdiag, tau_g, tau_a, I_n, filt.P, False)
+            if not math.isfinite(float(filt.P.sum())):
+                raise FilterDivergenceError("integrate: non-finite covariance after propagation")
+            Phi = None
+        else:
+            Phi = I_n.copy()
+            Q = np.zeros((n, n))
+            _propagate_nb(rows, f_b, w_b, T, qdiag, tau_g, tau_a, Phi, Q, True)
+        if Phi is None:
+            pass
+        elif jaz:
             # G = Q_k^(1/2), Q0 = I: Jazwinski's q̂ I becomes a scale correction of Q_k
             filt.predict(Phi, I_n, _psd_sqrt(Q))
         elif fast:
