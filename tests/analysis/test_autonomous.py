@@ -1,5 +1,4 @@
 """Autonomous compensation of platform-INS errors from the precession angles (thesis sec. 3.1)."""
-import warnings
 
 import numpy as np
 import pytest
@@ -29,7 +28,8 @@ def nominal():
 
 @pytest.fixture(scope="module")
 def misspecified():
-    return [_study(s, q_scale=0.01)[1] for s in (1, 2, 3)]
+    return [_study(s, q_scale=0.01, filters=("kf", "jazwinski", "adaptive"))[1]
+            for s in (1, 2, 3)]
 
 
 def test_schuler_and_foucault_frequencies():
@@ -139,14 +139,15 @@ def test_adaptive_stays_consistent_when_noise_misspecified(misspecified):
     assert np.mean([j["within_3sigma"] for j in jz]) > 0.93
 
 
-def test_innovation_q_adaptive_is_inconsistent_on_this_model():
-    """Documented limitation: AdaptiveKalmanFilter(mode='q') overshoots Q̂ here (NEES ≫ 12)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        summ = au.autonomous_compensation_study(LAT, 2 * 3600.0, 10.0, DRIFTS, BIASES,
-                                                filters=("adaptive",), window=50,
-                                                rng=np.random.default_rng(1))[1]
-    assert summ["adaptive"]["nees_mean"] > 100.0
+def test_innovation_adaptive_consistent_nominal_and_misspecified(misspecified):
+    """AdaptiveKalmanFilter(mode='q'): consistent with the correct noise (conservative:
+    NEES below the 12 of a tuned filter) and with Q 100x too small (development run, seeds
+    1-3: >= 99.5 % inside 3σ, NEES 11-15; the plain KF 36-50 %, NEES 390-670)."""
+    summ = _study(1, filters=("adaptive",))[1]["adaptive"]
+    assert summ["within_3sigma"] >= 0.95 and 2.0 < summ["nees_mean"] < 20.0
+    ad = [s["adaptive"] for s in misspecified]
+    assert min(a["within_3sigma"] for a in ad) > 0.95
+    assert max(a["nees_mean"] for a in ad) < 30.0
 
 
 def test_dataframe_plot_and_validation(nominal):

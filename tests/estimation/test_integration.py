@@ -330,8 +330,9 @@ def test_adaptive_filters_recover_from_too_small_process_noise(drive, nominal):
     """Process noise 100x too small (densities / 10) on the manoeuvring drive.
 
     The plain KF becomes overconfident (development run: velocity inside 3σ 71-78 %,
-    attitude 34-55 %, mean NEES 153 for 9 dof); the adaptive filter (Q̂ = K Ĉ_ν Kᵀ) and
-    Jazwinski (q̂ on G = Q_k^(1/2)) stay consistent (>= 99.6 % inside 3σ, NEES 6.1).
+    attitude 34-55 %, mean NEES 153 for 9 dof); the adaptive filter (excess K (Ĉ_ν - S) Kᵀ) and
+    Jazwinski (q̂ on G = Q_k^(1/2)) stay consistent (adaptive 98.9 % inside 3σ, NEES 5.7;
+    Jazwinski 99.6 %, NEES 6.1) at the accuracy of the tuned KF (adaptive).
     Truth: the analytic trajectory of the profile.
     """
     imu, gnss, _, _, _ = nominal

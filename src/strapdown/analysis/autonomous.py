@@ -77,11 +77,13 @@ Adaptive filters (what the study found, ``window=50``, 6 h at 10 s, seeds 0-9)
   the process noise) stays consistent when the filter's Q is 100× too small in variance
   (noise σ 10× too small), while the plain KF given the same Q is badly inconsistent.
 * Neither adaptive filter repairs an R that is too small (they only add process noise).
-* :class:`AdaptiveKalmanFilter` ``mode="q"`` (``Q̂ = K Ĉ_ν Kᵀ``) is inconsistent on this
-  model even with the correct noise (mean NEES ~10⁴ instead of 12): Q̂ in the range of K
-  overwhelms the slow drift/bias states; ``mode="scale"`` inflates the whole P every step
-  and the σ of the unobservable states grow without bound.  Both are available via
-  ``filters=`` for comparison but are not recommended here.
+* :class:`AdaptiveKalmanFilter` ``mode="q"`` (the excess ``K (Ĉ_ν - S) Kᵀ`` of the
+  per-epoch corrections, integrated into the diagonal of Q) stays consistent in both
+  cases: with the correct noise it is conservative (mean NEES 5-8 for 12 states), with Q
+  100× too small ≥ 99.5 % of the errors stay inside 3σ (NEES 11-15, seeds 1-3; Jazwinski
+  16-54, the plain KF 390-670). ``mode="scale"`` inflates the whole P every step and the
+  σ of the unobservable states grow without bound; available via ``filters=`` for
+  comparison, not recommended here.
 
 References
 ----------
