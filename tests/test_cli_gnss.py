@@ -374,3 +374,19 @@ def test_bad_odometer_file(data, tmp_path):
     assert not (tmp_path / "o.csv").exists()
     res = _run(data, tmp_path / "o.csv", "--odometer", str(p))
     assert res.exit_code != 0 and "--odometer needs --gnss" in res.output
+
+
+def test_optional_states_from_config(data, tmp_path, aided):
+    cfg = tmp_path / "opt.toml"
+    cfg.write_text(CONFIG + 'misalignment = true\nsigma_misalignment = "0.5 mrad"\n'
+                   'estimate_lever_arm = true\nestimate_latency = true\nlatency = "20 ms"\n')
+    res = _run(data, tmp_path / "o.csv", "--gnss", str(data["gnss"]), "--config", str(cfg),
+               "--json")
+    assert res.exit_code == 0, res.output
+    s = json.loads(res.stdout)
+    fs = s["final_sigma"]
+    assert {"mg_xy", "ma_zy", "dl_x", "dl_z", "dtau"} <= set(fs)
+    assert s["config"]["latency"] == pytest.approx(0.02)
+    assert fs["mg_xy"] <= 0.5e-3 * (1 + 1e-9) and fs["dtau"] < 0.05
+    sig = pd.read_csv(tmp_path / "o_sigma.csv")
+    assert "dtau" in sig.columns and len(sig) == s["gnss_epochs_used"]

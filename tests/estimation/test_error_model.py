@@ -44,8 +44,15 @@ def _perturbed_pva(pva, dr, dv, phi):
     return out
 
 
+def _coupling(m):
+    """Zero-diagonal 3x3 from (m_xy, m_xz, m_yx, m_yz, m_zx, m_zy): sensor a sees m_ab of axis b."""
+    M = np.zeros((3, 3))
+    M[0, 1], M[0, 2], M[1, 0], M[1, 2], M[2, 0], M[2, 1] = m
+    return M
+
+
 def _truth_error(motion, duration, dx0_nav, bg=(0, 0, 0), ba=(0, 0, 0), sg=(0, 0, 0),
-                 sa=(0, 0, 0)):
+                 sa=(0, 0, 0), mg=(0,) * 6, ma=(0,) * 6):
     """Navigator error [dr, dv, phi] at the end of the run (navigator vs analytic truth).
 
     The navigator's own algorithm error (run without injected errors, ~1e-9 rad and
@@ -56,8 +63,10 @@ def _truth_error(motion, duration, dx0_nav, bg=(0, 0, 0), ba=(0, 0, 0), sg=(0, 0
     dt = np.r_[0.0, np.diff(t)][:, None]
     g = imu[["dtheta_x", "dtheta_y", "dtheta_z"]].to_numpy()
     a = imu[["dv_x", "dv_y", "dv_z"]].to_numpy()
-    imu[["dtheta_x", "dtheta_y", "dtheta_z"]] = g * (1 + np.asarray(sg)) + np.asarray(bg) * dt
-    imu[["dv_x", "dv_y", "dv_z"]] = a * (1 + np.asarray(sa)) + np.asarray(ba) * dt
+    imu[["dtheta_x", "dtheta_y", "dtheta_z"]] = (g * (1 + np.asarray(sg)) + g @ _coupling(mg).T
+                                                 + np.asarray(bg) * dt)
+    imu[["dv_x", "dv_y", "dv_z"]] = (a * (1 + np.asarray(sa)) + a @ _coupling(ma).T
+                                     + np.asarray(ba) * dt)
     pva = _perturbed_pva(motion.pva(t[0]), dx0_nav[:3], dx0_nav[3:6], dx0_nav[6:9])
     est = navigate(imu, pva, NavigatorConfig()).iloc[[-1]]
     tr = motion.trajectory(est.index.to_numpy())
@@ -117,6 +126,9 @@ CASES = {
     "turn_scale": (TURN, 300.0, 21, np.zeros(9),
                    {"sg": np.r_[100.0, -100.0, 100.0] * 1e-6, "sa": np.r_[100.0, -100.0, 200.0]
                     * 1e-6}),
+    "turn_misalignment": (TURN, 300.0, 15, np.zeros(9),
+                          {"mg": np.r_[100.0, -80.0, 60.0, 120.0, -100.0, 90.0] * 1e-6,
+                           "ma": np.r_[-50.0, 100.0, 80.0, -120.0, 60.0, -90.0] * 1e-6}),
 }
 
 
@@ -124,7 +136,8 @@ def _dx0(model, nav0, sensors):
     dx = np.zeros(model.n)
     dx[:9] = nav0
     for key, name in (("bg", "gyro_bias"), ("ba", "accel_bias"), ("sg", "gyro_scale"),
-                      ("sa", "accel_scale")):
+                      ("sa", "accel_scale"), ("mg", "gyro_misalignment"),
+                      ("ma", "accel_misalignment")):
         if key in sensors:
             dx[model.index[name]] = sensors[key]
     return dx
@@ -142,7 +155,8 @@ def runs():
     """Per case: navigator error, F matrices, dx0, model."""
     out = {}
     for name, (motion, duration, states, nav0, sensors) in CASES.items():
-        model = ErrorModel(states=states, gyro_bias="constant", accel_bias="constant")
+        model = ErrorModel(states=states, gyro_bias="constant", accel_bias="constant",
+                           misalignment="mg" in sensors)
         actual = _injected_error(motion, duration, nav0, sensors)
         out[name] = (actual, _model_Fs(model, motion, duration), _dx0(model, nav0, sensors),
                      model)
@@ -514,3 +528,59 @@ def test_H_body_velocity_matches_truth_and_finite_difference():
     np.testing.assert_allclose(H[:, ia], fd[:, ia], rtol=0,
                                atol=earth.RATE * np.linalg.norm(wheel))
     assert np.abs(H[:, ia]).max() > 10.0       # the attitude term (speed 50 m/s) is exercised
+
+
+def test_optional_state_columns_of_H():
+    """Lever-arm and latency columns of H_position / H_velocity against finite differences of
+    the measurement functions (closed-form turn), misalignment column of H_velocity."""
+    model = ErrorModel(states=15, misalignment=True, lever_arm=True, latency=True)
+    assert model.n == 15 + 12 + 3 + 1
+    t0 = 37.0
+    lat = np.radians(TURN.trajectory(np.array([t0])).iloc[0].lat)
+    w_ie = earth.earth_rate_n(lat)
+
+    def state(t):
+        r = TURN.trajectory(np.array([t])).iloc[0]
+        c = rot.mat_from_quat(r[["q_w", "q_x", "q_y", "q_z"]].to_numpy(float))
+        return r, c, r[["VN", "VE", "VD"]].to_numpy(float), TURN.w_ib_b(np.array([t]))[0]
+
+    r0, c0, v0, w0 = state(t0)
+    m_ne = earth.mat_en(np.radians(r0.lat), np.radians(r0.lon)).T
+
+    def pos_ned(t, lever):          # antenna position at t, NED metres relative to t0's point
+        r, c, _, _ = state(t)
+        p = earth.lla_to_ecef(np.radians(r.lat), np.radians(r.lon), r.alt)
+        p0 = earth.lla_to_ecef(np.radians(r0.lat), np.radians(r0.lon), r0.alt)
+        return m_ne @ (np.asarray(p) - np.asarray(p0)) + c @ lever
+
+    def v_ant(t, lever, w_err=np.zeros(3)):
+        _, c, v, w = state(t)
+        return v + c @ np.cross(w + w_err, lever) - np.cross(w_ie, c @ lever)
+
+    tau = 0.05
+    a_n = (state(t0 + 1e-3)[2] - state(t0 - 1e-3)[2]) / 2e-3
+    Hr = model.H_position(LEVER, c0, v0)
+    Hv = model.H_velocity(LEVER, c0, w0, lat, a_n)
+    il, it = model.index["lever_arm"], model.index["latency"]
+    eps = 1e-3
+    for j in range(3):
+        d = np.zeros(3)
+        d[j] = eps
+        fd_r = (pos_ned(t0, LEVER + d) - pos_ned(t0, LEVER - d)) / (2 * eps)
+        fd_v = (v_ant(t0, LEVER + d) - v_ant(t0, LEVER - d)) / (2 * eps)
+        np.testing.assert_allclose(Hr[:, il][:, j], fd_r, atol=1e-9)
+        np.testing.assert_allclose(Hv[:, il][:, j], fd_v, atol=1e-9)
+    # latency: the INS is taken at t - tau_used, the fix is the truth at t - tau_true
+    fd_r = (pos_ned(t0 - (tau + eps), LEVER) - pos_ned(t0 - (tau - eps), LEVER)) / (2 * eps)
+    # (H uses the IMU velocity: the antenna's differs by C (w x l), dropped at first order)
+    np.testing.assert_allclose(Hr[:, it][:, 0], fd_r,
+                               atol=np.linalg.norm(np.cross(w0, LEVER)) + 1e-4)
+    np.testing.assert_allclose(Hv[:, it][:, 0], -a_n, atol=1e-12)
+    assert np.linalg.norm(a_n) > 1.0            # the turn's centripetal acceleration
+    # gyro misalignment: the INS uses the erroneous rate in the lever-arm term
+    im = model.index["gyro_misalignment"]
+    for k, (a, b) in enumerate(((0, 1), (0, 2), (1, 0), (1, 2), (2, 0), (2, 1))):
+        e = np.zeros(3)
+        e[a] = w0[b] * eps
+        fd = (v_ant(t0, LEVER, e) - v_ant(t0, LEVER, -e)) / (2 * eps)
+        np.testing.assert_allclose(Hv[:, im][:, k], fd, atol=1e-9)

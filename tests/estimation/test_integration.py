@@ -377,10 +377,10 @@ def test_propagation_kernel_matches_dense_numpy(n, tau):
     L = rng.normal(size=(n, n))
     Q0 = L @ L.T * 1e-4
     Phi, Q = np.eye(n), Q0.copy()
-    _propagate_nb(rows, f, w, np.full(K, T), qd, tau, tau, Phi, Q, True)
+    _propagate_nb(rows, f, w, np.full(K, T), qd, n, -1, tau, tau, Phi, Q, True)
     Q_only = Q0.copy()          # covariance-only mode: same Q, Phi left alone
     Phi_unused = np.eye(n)
-    _propagate_nb(rows, f, w, np.full(K, T), qd, tau, tau, Phi_unused, Q_only, False)
+    _propagate_nb(rows, f, w, np.full(K, T), qd, n, -1, tau, tau, Phi_unused, Q_only, False)
     np.testing.assert_array_equal(Q_only, Q)
     np.testing.assert_array_equal(Phi_unused, np.eye(n))
     mdl = "gauss_markov" if tau else "random_walk"
@@ -403,7 +403,7 @@ def test_measurement_kernel_matches_error_model(n):
     lever, w = np.array([1.0, 0.3, -1.2]), np.array([0.01, -0.02, 0.3])
     gn = np.array([0.7 + 2e-6, 0.2 - 1e-6, 497.0, 29.9, -20.2, 2.1])
     dt = 0.003
-    zr, Hr, zv, Hv = _gnss_meas_nb(s, lever, w, gn, dt, n, True)
+    zr, Hr, zv, Hv = _gnss_meas_nb(s, lever, w, gn, dt, n, n, True)
     em = ErrorModel(n)
     C = rot.mat_from_quat(s[7:11])
     np.testing.assert_allclose(Hr, em.H_position(lever, C), atol=1e-14)
@@ -568,3 +568,69 @@ def test_bad_vehicle_aid_input(drive, long_outage, which):
     assert exc.value.column == col
     with pytest.raises(ValueError, match="nhc_sigma"):
         IntegrationConfig(nhc=True, nhc_sigma=0.0)
+
+
+# ----------------------------------------------------------------------------- optional states
+def _final(res, names):
+    return res.sensor_errors.iloc[-1][names].to_numpy(), res.sigma.iloc[-1][names].to_numpy()
+
+
+def test_lever_arm_error_estimated(drive, nominal):
+    """The filter is given a lever arm 0.4-0.5 m off per axis: with the lever-arm states the
+    error is estimated (truth: the simulated antenna offset) within 3σ, σ well below the
+    initial 0.5 m in the horizontal axes excited by the turns, and the solution is better."""
+    imu, gnss, _, _, _ = nominal
+    wrong = (0.6, 0.8, -0.8)                      # truth (1.0, 0.3, -1.2)
+    base = dict(CFG.__dict__, lever_arm=wrong)
+    off = integrate(imu, gnss, drive["pva"], IntegrationConfig(**base))
+    on = integrate(imu, gnss, drive["pva"], IntegrationConfig(
+        **{**base, "estimate_lever_arm": True, "sigma_lever_arm": 0.5}))
+    est, sig = _final(on, ["dl_x", "dl_y", "dl_z"])
+    true = np.asarray(wrong) - np.asarray(GNSS["lever_arm"])      # error: used minus true
+    assert np.all(np.abs(est - true) < 3 * sig), (est, true, sig)
+    assert sig[0] < 0.25 and sig[1] < 0.25
+    rms = [np.sqrt(np.mean(np.sum(errors(drive, r.epochs)[60:, :2] ** 2, axis=1)))
+           for r in (off, on)]
+    assert rms[1] < 0.8 * rms[0], rms
+
+
+def test_latency_estimated(drive):
+    """GNSS fixes tagged 80 ms late (stale-tag model): the latency state finds it."""
+    imu, _, _, _ = simulate(drive, 4)
+    _, gnss, _, _ = simulate(drive, 4, {"latency": 0.08, "time_tag": "reception"})
+    gnss = gnss[gnss.index <= drive["t"][-1]]
+    res = integrate(imu, gnss, drive["pva"], IntegrationConfig(
+        **{**CFG.__dict__, "estimate_latency": True, "sigma_latency": 0.1}))
+    est, sig = _final(res, ["dtau"])
+    assert abs(est[0] - (0.0 - 0.08)) < 3 * sig[0] and sig[0] < 0.02, (est, sig)  # used - true
+
+
+def test_misalignment_states(drive):
+    """IMU with 0.5-1 mrad axis couplings, 12 misalignment states: all estimates within 3σ
+    of the simulated couplings (>= 22 of 24 over two seeds), and the navigation error stays
+    consistent (NEES)."""
+    t = drive["t"]
+    cfg = IntegrationConfig(**{**CFG.__dict__, "misalignment": True, "sigma_misalignment": 1e-3})
+    hits, nees = [], []
+    for seed in (0, 1):
+        rng = np.random.default_rng(200 + seed)
+        mg, ma = 7e-4 * rng.standard_normal(6), 7e-4 * rng.standard_normal(6)
+
+        def cc(m):
+            M = np.zeros((3, 3))
+            M[0, 1], M[0, 2], M[1, 0], M[1, 2], M[2, 0], M[2, 1] = m
+            return M
+
+        imu = ImuModel(TriadErrors(**GYRO, cross_coupling=cc(mg)),
+                       TriadErrors(**ACC, cross_coupling=cc(ma)), RATE)
+        g, a = imu.apply(t, *drive["ideal"], rng=np.random.default_rng(seed))
+        gnss = simulate_gnss(drive["truth"], GNSS, np.random.default_rng(1000 + seed))
+        res = integrate((t, g, a), gnss, drive["pva"], cfg)
+        names = [f"m{s}_{p}" for s in "ga" for p in ("xy", "xz", "yx", "yz", "zx", "zy")]
+        est, sig = _final(res, names)
+        hits += list(np.abs(est - np.r_[mg, ma]) < 3 * sig)
+        e = errors(drive, res.epochs)[30:]
+        nees.append(np.einsum("ki,kij,kj->k", e, np.linalg.inv(res.covariance[30:, :9, :9]),
+                              e).mean())
+    assert np.sum(hits) >= 22, hits
+    assert all(4.0 < v < 15.0 for v in nees), nees

@@ -30,13 +30,18 @@ from ..mechanization._attitude_kernels import y_from_quat_nb
 
 
 @njit(cache=True)
-def _fill_F_nb(F, row, f_b, w_b, n, tau_g, tau_a):
-    """Phi-angle error model ``F`` (n, n) in place (:mod:`.error_model` notes)."""
-    _fill_F_ws(F, row, f_b, w_b, n, tau_g, tau_a, np.empty((6, 3, 3)))
+def _fill_F_nb(F, row, f_b, w_b, ncore, i_mis, tau_g, tau_a):
+    """Phi-angle error model ``F`` (n, n) in place (:mod:`.error_model` notes).
+
+    ``ncore``: 15 or 21 (with scale factors); ``i_mis``: index of the first of the
+    12 sensor-misalignment states (6 gyro, 6 accelerometer), -1 if absent; further
+    states (lever arm, latency) are random constants that enter no row of ``F``.
+    """
+    _fill_F_ws(F, row, f_b, w_b, ncore, i_mis, tau_g, tau_a, np.empty((6, 3, 3)))
 
 
 @njit(cache=True)
-def _fill_F_ws(F, row, f_b, w_b, n, tau_g, tau_a, W):
+def _fill_F_ws(F, row, f_b, w_b, ncore, i_mis, tau_g, tau_a, W):
     """:func:`_fill_F_nb` with a (6, 3, 3) workspace ``W`` (no allocation per call)."""
     lat, h = row[1], row[3]
     vn, ve, vd = row[4], row[5], row[6]
@@ -110,9 +115,20 @@ def _fill_F_ws(F, row, f_b, w_b, n, tau_g, tau_a, W):
             F[6 + i, 3 + j] = d_wen_v[i, j]
             F[3 + i, 12 + j] = c[i, j]
             F[6 + i, 9 + j] = -c[i, j]
-            if n == 21:
+            if ncore == 21:
                 F[6 + i, 15 + j] = -c[i, j] * w_b[j]
                 F[3 + i, 18 + j] = c[i, j] * f_b[j]
+    if i_mis >= 0:
+        # off-diagonal sensor couplings m_ab (a != b, order xy xz yx yz zx zy): the
+        # rate error e_a w_b enters phi' as -C[:, a] w_b, the force error dv' as +C[:, a] f_b
+        k = 0
+        for a in range(3):
+            for b in range(3):
+                if a != b:
+                    for i in range(3):
+                        F[6 + i, i_mis + k] = -c[i, a] * w_b[b]
+                        F[3 + i, i_mis + 6 + k] = c[i, a] * f_b[b]
+                    k += 1
     F[5, 0] += g_lat / rm
     F[5, 2] += -g_h
     wx, wy, wz = 2.0 * w_ie[0] + w_en[0], 2.0 * w_ie[1] + w_en[1], 2.0 * w_ie[2] + w_en[2]
@@ -385,7 +401,7 @@ def _quat_mat(q):
 
 
 @njit(cache=True)
-def _gnss_meas_nb(s, lever, w_b, gnss, dt_al, n, has_vel):
+def _gnss_meas_nb(s, lever, w_b, gnss, dt_al, n, ncore, has_vel):
     """GNSS position and velocity measurements of the integration (Groves 2nd ed. ch. 14).
 
     ``s``: navigator state (``t, lat, lon, h, v_n, q_nb``); ``gnss``:
@@ -437,7 +453,7 @@ def _gnss_meas_nb(s, lever, w_b, gnss, dt_al, n, has_vel):
             col = c @ _cross(lever, e)
             for i in range(3):
                 Hv[i, 9 + j] = -col[i]
-                if n == 21:
+                if ncore == 21:
                     Hv[i, 15 + j] = -col[i] * w_b[j]
     return zr, Hr, zv, Hv
 
@@ -474,7 +490,8 @@ def _correct_nb(s, dx, rep, y):
 
 
 @njit(cache=True, fastmath={"contract", "reassoc", "nsz", "arcp"})   # NaN/inf kept (checked)
-def _propagate_nb(rows, f_b, w_b, dts, qdiag, tau_g, tau_a, Phi_tot, Q_tot, with_phi):
+def _propagate_nb(rows, f_b, w_b, dts, qdiag, ncore, i_mis, tau_g, tau_a, Phi_tot, Q_tot,
+                  with_phi):
     """Accumulate ``Phi_tot``, ``Q_tot`` over intervals, in place (see the module notes).
 
     The recursion is linear in ``Q_tot``: entered with a covariance ``P`` instead
@@ -514,7 +531,7 @@ def _propagate_nb(rows, f_b, w_b, dts, qdiag, tau_g, tau_a, Phi_tot, Q_tot, with
         T = dts[kk]
         if T <= 0.0:
             continue
-        _fill_F_ws(F, rows[kk], f_b[kk], w_b[kk], n, tau_g, tau_a, W)
+        _fill_F_ws(F, rows[kk], f_b[kk], w_b[kk], ncore, i_mis, tau_g, tau_a, W)
         h = 0.5 * T * T
         # nav rows of Phi: F T + (F^2) T^2/2, F^2 row i = sum_k F[i, k] F[k, :]
         for i in range(na):

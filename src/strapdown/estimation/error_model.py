@@ -55,8 +55,11 @@ Noise input ``w = [w_g (3), w_a (3), w_bg (3), w_ba (3) (, w_sg (3), w_sa (3))]`
 ``x' = F x + G w``, ``E[w w^T] = Qc delta(t)``; ``phi`` is driven by ``-C w_g``
 (angle random walk), ``dv`` by ``C w_a`` (velocity random walk).
 
-Extension points (flags accepted by :class:`ErrorModel`, not implemented yet):
-misalignment / cross-coupling states, GNSS lever-arm states and GNSS latency.
+Optional states (random constants, appended after the 15/21): sensor-axis
+misalignment (off-diagonal couplings ``M_g``, ``M_a``, 6 each:
+``phi' -= C M_g w_ib_b``, ``dv' += C M_a f_b``), the GNSS lever-arm error (3) and
+the GNSS latency error (1), which enter the measurements only
+(:meth:`ErrorModel.H_position`, :meth:`ErrorModel.H_velocity`).
 """
 from __future__ import annotations
 
@@ -165,8 +168,17 @@ class ErrorModel:
         :class:`ErrorModelNoise` or a mapping of its fields.
     dt_cov
         Default covariance-propagation interval [s] of :meth:`transition`.
-    misalignment, lever_arm, latency
-        Extension points (additional states); ``True`` raises NotImplementedError.
+    misalignment
+        12 more states (random constants): the off-diagonal couplings ``m_ab``
+        (``a != b``, order ``xy, xz, yx, yz, zx, zy``) of the gyro and then of
+        the accelerometer triad, ``w_meas = (I + diag(s_g) + M_g) w + b_g``
+        (sensor-axis misalignment / cross-coupling; the thesis's angles
+        ``alpha_i, beta_i`` to first order). ``phi' -= C M_g w``, ``dv' += C M_a f``.
+    lever_arm
+        3 more states: the error of the GNSS lever arm used [m] (body axes).
+    latency
+        1 more state: the error of the GNSS time-tag latency used [s] (the fix
+        at ``t`` is the antenna's state at ``t - tau``).
 
     Attributes
     ----------
@@ -174,7 +186,11 @@ class ErrorModel:
         Number of states.
     index : dict[str, slice]
         State blocks: ``pos, vel, att, gyro_bias, accel_bias`` (and
-        ``gyro_scale, accel_scale`` for 21 states).
+        ``gyro_scale, accel_scale`` for 21 states), then the optional
+        ``gyro_misalignment, accel_misalignment`` (6 each), ``lever_arm`` (3),
+        ``latency`` (1).
+    ncore : int
+        15 or 21 (the states before the optional blocks).
     noise_index : dict[str, slice]
         Blocks of the white-noise vector ``w`` of :meth:`G` / :meth:`Qc`.
     """
@@ -190,10 +206,9 @@ class ErrorModel:
         for name, val in (("gyro_bias", gyro_bias), ("accel_bias", accel_bias)):
             if val not in BIAS_MODELS:
                 raise ValueError(f"{name} must be one of {BIAS_MODELS}, got {val!r}")
-        if misalignment or lever_arm or latency:
-            raise NotImplementedError("misalignment, lever-arm and latency states are "
-                                      "extension points, not implemented yet")
         self.states = states
+        self.misalignment, self.lever_arm, self.latency = (bool(misalignment), bool(lever_arm),
+                                                           bool(latency))
         self.gyro_bias = gyro_bias
         self.accel_bias = accel_bias
         self.gyro_tau = gyro_tau if gyro_tau is not None else tau
@@ -213,8 +228,17 @@ class ErrorModel:
             wnames += ["gyro_scale", "accel_scale"]
         self.index = {k: slice(3 * i, 3 * i + 3) for i, k in enumerate(names)}
         self.noise_index = {k: slice(3 * i, 3 * i + 3) for i, k in enumerate(wnames)}
-        self.n = 3 * len(names)
+        self.ncore = 3 * len(names)
+        k = self.ncore
+        for name, size, on in (("gyro_misalignment", 6, misalignment),
+                               ("accel_misalignment", 6, misalignment),
+                               ("lever_arm", 3, lever_arm), ("latency", 1, latency)):
+            if on:
+                self.index[name] = slice(k, k + size)
+                k += size
+        self.n = k
         self.n_noise = 3 * len(wnames)
+        self.i_mis = self.ncore if misalignment else -1
 
     # -- continuous model ---------------------------------------------------------
     def F(self, nav_state: Any, f_b: ArrayLike, w_ib_b: ArrayLike) -> NDArray:
@@ -235,7 +259,7 @@ class ErrorModel:
         # one implementation of the equations (module notes), shared with the
         # integration's covariance kernel
         _fill_F_nb(F, row, np.ascontiguousarray(f_b, dtype=float).reshape(3),
-                   np.ascontiguousarray(w_ib_b, dtype=float).reshape(3), self.n,
+                   np.ascontiguousarray(w_ib_b, dtype=float).reshape(3), self.ncore, self.i_mis,
                    self.gyro_tau if self.gyro_bias == "gauss_markov" else 0.0,
                    self.accel_tau if self.accel_bias == "gauss_markov" else 0.0)
         return F
@@ -318,23 +342,34 @@ class ErrorModel:
                                self.Qc(), dt, method)
 
     # -- measurements --------------------------------------------------------------
-    def H_position(self, lever_arm: ArrayLike, C_nb: ArrayLike) -> NDArray:
+    def H_position(self, lever_arm: ArrayLike, C_nb: ArrayLike,
+                   v_n: ArrayLike | None = None) -> NDArray:
         """Measurement matrix (3, n) of a GNSS position difference in metres NED.
 
         ``z = p_ant_ins - p_gnss`` resolved in NED [m], with the INS-predicted
         antenna position ``p_imu + C_nb_est l_b`` (``l_b`` the lever arm in body
         axes). With ``C_nb_est = (I - [phi x]) C_nb``:
-        ``z = dr_n + [(C_nb l_b) x] phi + noise``.
+        ``z = dr_n + [(C_nb l_b) x] phi + noise``. Optional states: lever-arm
+        error ``dl`` enters as ``C_nb dl``; with the INS antenna position taken
+        at ``t - tau_used`` (latency), its error ``dtau`` enters as ``-v_n dtau``
+        (``v_n`` needed then).
         """
         c = np.asarray(C_nb, dtype=float).reshape(3, 3)
         lb = np.asarray(lever_arm, dtype=float).reshape(3)
         H = np.zeros((3, self.n))
         H[:, self.index["pos"]] = np.eye(3)
         H[:, self.index["att"]] = _skew(c @ lb)
+        if self.lever_arm:
+            H[:, self.index["lever_arm"]] = c
+        if self.latency:
+            if v_n is None:
+                raise ValueError("H_position with a latency state needs v_n")
+            H[:, self.index["latency"]] = -np.asarray(v_n, dtype=float).reshape(3, 1)
         return H
 
     def H_velocity(self, lever_arm: ArrayLike, C_nb: ArrayLike,
-                   w_ib_b: ArrayLike | None = None, lat: float | None = None) -> NDArray:
+                   w_ib_b: ArrayLike | None = None, lat: float | None = None,
+                   a_n: ArrayLike | None = None) -> NDArray:
         """Measurement matrix (3, n) of a GNSS velocity difference (NED, m/s).
 
         Antenna velocity ``v_ant = v_n + C_nb (w_ib_b x l_b) - w_ie_n x (C_nb l_b)``
@@ -342,7 +377,9 @@ class ErrorModel:
         first order:
         ``dv_n + ([(C (w x l)) x] - [w_ie x][(C l) x]) phi - C [l x] db_w``,
         ``db_w = b_g (+ diag(w_ib_b) s_g)``. ``w_ib_b`` and ``lat`` [rad] default to
-        zero (lever-arm rotation terms dropped).
+        zero (lever-arm rotation terms dropped). Optional states: lever-arm error
+        ``dl``: ``(C [w x] - [w_ie x] C) dl``; latency error: ``-a_n dtau``
+        (``a_n`` the NED acceleration, needed then).
         """
         c = np.asarray(C_nb, dtype=float).reshape(3, 3)
         lb = np.asarray(lever_arm, dtype=float).reshape(3)
@@ -355,6 +392,14 @@ class ErrorModel:
         H[:, self.index["gyro_bias"]] = -c @ _skew(lb)
         if self.states == 21:
             H[:, self.index["gyro_scale"]] = -c @ _skew(lb) @ np.diag(w)
+        if self.misalignment:
+            H[:, self.index["gyro_misalignment"]] = -c @ _skew(lb) @ _coupling_columns(w)
+        if self.lever_arm:
+            H[:, self.index["lever_arm"]] = c @ _skew(w) - _skew(w_ie) @ c
+        if self.latency:
+            if a_n is None:
+                raise ValueError("H_velocity with a latency state needs a_n")
+            H[:, self.index["latency"]] = -np.asarray(a_n, dtype=float).reshape(3, 1)
         return H
 
     def H_body_velocity(self, C_nb: ArrayLike, v_n: ArrayLike, lever_arm: ArrayLike = (0, 0, 0),
@@ -386,6 +431,8 @@ class ErrorModel:
         H[:, self.index["gyro_bias"]] = -_skew(lb)
         if self.states == 21:
             H[:, self.index["gyro_scale"]] = -_skew(lb) @ np.diag(w)
+        if self.misalignment:
+            H[:, self.index["gyro_misalignment"]] = -_skew(lb) @ _coupling_columns(w)
         return H
 
     # -- closed-loop correction ---------------------------------------------------------
@@ -456,11 +503,10 @@ class ErrorModel:
     # -- sensor compensation -------------------------------------------------------------
     def compensate_arrays(self, dtheta: ArrayLike, dv: ArrayLike, dt: ArrayLike,
                           dx: ArrayLike) -> tuple[NDArray, NDArray]:
-        """Remove biases and scale factors of ``dx`` from increments (m, 3).
+        """Remove biases, scale factors and misalignments of ``dx`` from increments (m, 3).
 
-        Inverts the sensor model: ``dtheta = (dtheta_meas - b_g dt) / (1 + s_g)``,
-        ``dv = (dv_meas - b_a dt) / (1 + s_a)`` per axis; ``dt`` (m,) the sample
-        intervals.
+        Inverts the sensor model: ``dtheta = (I + diag(s_g) + M_g)^-1 (dtheta_meas
+        - b_g dt)``, the same for ``dv``; ``dt`` (m,) the sample intervals.
         """
         dx = np.asarray(dx, dtype=float).reshape(-1)
         if dx.size != self.n:
@@ -468,7 +514,16 @@ class ErrorModel:
         dt = np.asarray(dt, dtype=float).reshape(-1, 1)
         g = np.asarray(dtheta, dtype=float) - dx[self.index["gyro_bias"]] * dt
         a = np.asarray(dv, dtype=float) - dx[self.index["accel_bias"]] * dt
-        if self.states == 21:
+        if self.misalignment:
+            for name, scale in (("gyro", "gyro_scale"), ("accel", "accel_scale")):
+                A = np.eye(3) + _coupling_matrix(dx[self.index[f"{name}_misalignment"]])
+                if self.states == 21:
+                    A += np.diag(dx[self.index[scale]])
+                if name == "gyro":
+                    g = np.linalg.solve(A, g.T).T
+                else:
+                    a = np.linalg.solve(A, a.T).T
+        elif self.states == 21:
             g = g / (1.0 + dx[self.index["gyro_scale"]])
             a = a / (1.0 + dx[self.index["accel_scale"]])
         return g, a
@@ -487,6 +542,27 @@ class ErrorModel:
         out[_INC_GYRO] = g
         out[_INC_ACC] = a
         return out
+
+
+#: (row, column) of the off-diagonal couplings m_ab in the misalignment state order
+COUPLING_PAIRS = ((0, 1), (0, 2), (1, 0), (1, 2), (2, 0), (2, 1))
+
+
+def _coupling_matrix(m: ArrayLike) -> NDArray:
+    """3x3 matrix with zero diagonal from the six couplings ``m_ab`` (order xy xz yx yz zx zy)."""
+    M = np.zeros((3, 3))
+    for (a, b), v in zip(COUPLING_PAIRS, np.asarray(m, dtype=float).reshape(6)):
+        M[a, b] = v
+    return M
+
+
+def _coupling_columns(w: ArrayLike) -> NDArray:
+    """(3, 6) Jacobian of ``M w`` with respect to the six couplings."""
+    w = np.asarray(w, dtype=float).reshape(3)
+    J = np.zeros((3, 6))
+    for k, (a, b) in enumerate(COUPLING_PAIRS):
+        J[a, k] = w[b]
+    return J
 
 
 def _correct_position(lat: float, lon: float, h: float, dr: NDArray) -> tuple[float, ...]:

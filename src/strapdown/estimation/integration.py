@@ -96,8 +96,20 @@ STATE_NAMES = (["pos_n", "pos_e", "pos_d", "vel_n", "vel_e", "vel_d", "att_n", "
                ["sg_x", "sg_y", "sg_z", "sa_x", "sa_y", "sa_z"])
 
 
-def state_names(n: int) -> list[str]:
-    return STATE_NAMES[0] + (STATE_NAMES[1] if n == 21 else [])
+_PAIRS = ("xy", "xz", "yx", "yz", "zx", "zy")
+#: Names of the optional states (:class:`ErrorModel` ``misalignment``, ``lever_arm``,
+#: ``latency``): gyro and accelerometer couplings, lever-arm error, latency error.
+OPTIONAL_STATE_NAMES = {"misalignment": [f"mg_{p}" for p in _PAIRS] + [f"ma_{p}" for p in _PAIRS],
+                        "lever_arm": ["dl_x", "dl_y", "dl_z"], "latency": ["dtau"]}
+
+
+def state_names(model: ErrorModel) -> list[str]:
+    """Names of the states of an :class:`ErrorModel`, in state order."""
+    names = STATE_NAMES[0] + (STATE_NAMES[1] if model.ncore == 21 else [])
+    for key in ("misalignment", "lever_arm", "latency"):
+        if getattr(model, key):
+            names += OPTIONAL_STATE_NAMES[key]
+    return names
 
 
 @dataclass(frozen=True)
@@ -161,6 +173,14 @@ class IntegrationConfig:
         odometer measures and whose lateral and vertical velocities the
         non-holonomic constraint sets to zero (rear-axle centre on the ground)
         [m]. The IMU axes are taken as aligned with the vehicle axes.
+    misalignment, sigma_misalignment
+        Estimate the 12 off-diagonal sensor couplings (6 gyro, 6 accelerometer;
+        :class:`ErrorModel` ``misalignment``), initial σ [rad] (random constants).
+    estimate_lever_arm, sigma_lever_arm
+        Estimate the error of ``lever_arm`` (3 states), initial σ [m] per axis.
+    latency, estimate_latency, sigma_latency
+        GNSS latency [s] used (the fix at ``t`` is the antenna state at
+        ``t - latency``), and whether to estimate its error (1 state, initial σ [s]).
     nhc, nhc_interval, nhc_sigma
         Apply the non-holonomic constraint (land vehicle: no lateral and no
         vertical velocity at the wheel point) every ``nhc_interval`` [s] with σ
@@ -197,6 +217,13 @@ class IntegrationConfig:
     zupt_sigma: float = 0.02
     odometer_sigma: float = 0.1
     wheel_lever_arm: Any = (0.0, 0.0, 0.0)
+    misalignment: bool = False
+    sigma_misalignment: float = 1e-3
+    estimate_lever_arm: bool = False
+    sigma_lever_arm: float = 0.1
+    latency: float = 0.0
+    estimate_latency: bool = False
+    sigma_latency: float = 0.05
     nhc: bool = False
     nhc_interval: float = 0.2
     nhc_sigma: float = 0.1
@@ -215,7 +242,8 @@ class IntegrationConfig:
             raise ValueError("gate_probability must be in (0, 1) or None")
         if int(self.output_every) < 1:
             raise ValueError("output_every must be >= 1")
-        for key in ("zupt_sigma", "odometer_sigma", "nhc_interval", "nhc_sigma"):
+        for key in ("zupt_sigma", "odometer_sigma", "nhc_interval", "nhc_sigma",
+                    "sigma_misalignment", "sigma_lever_arm", "sigma_latency"):
             v = getattr(self, key)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{key} must be finite and > 0, got {v!r}")
@@ -230,7 +258,8 @@ class IntegrationConfig:
                           noise=dict(arw=self.arw, vrw=self.vrw,
                                      gyro_bias=self.gyro_bias_instability,
                                      accel_bias=self.accel_bias_instability),
-                          dt_cov=self.dt_cov)
+                          dt_cov=self.dt_cov, misalignment=self.misalignment,
+                          lever_arm=self.estimate_lever_arm, latency=self.estimate_latency)
 
     def initial_sigma(self) -> np.ndarray:
         parts = [np.broadcast_to(np.asarray(v, dtype=float), (3,)) for v in
@@ -239,6 +268,12 @@ class IntegrationConfig:
         if self.states == 21:
             parts += [np.full(3, float(self.sigma_gyro_scale)),
                       np.full(3, float(self.sigma_accel_scale))]
+        if self.misalignment:
+            parts.append(np.full(12, float(self.sigma_misalignment)))
+        if self.estimate_lever_arm:
+            parts.append(np.full(3, float(self.sigma_lever_arm)))
+        if self.estimate_latency:
+            parts.append(np.array([float(self.sigma_latency)]))
         s = np.concatenate(parts)
         if not np.all(np.isfinite(s)) or np.any(s <= 0):
             raise ValueError("initial sigmas must be finite and > 0")
@@ -263,7 +298,10 @@ class IntegrationResult:
         rad/s, m/s^2; columns :data:`STATE_NAMES`).
     sensor_errors : DataFrame
         Estimated sensor errors (accumulated feedback plus the filter state) at
-        each epoch, same columns as the sensor part of ``sigma``.
+        each epoch, same columns as the sensor part of ``sigma``; with the
+        optional states also the couplings ``mg_xy ... ma_zy``, the lever-arm
+        error ``dl_x, dl_y, dl_z`` [m] and the latency error ``dtau`` [s]
+        (configured minus true: the value used is the configured one minus it).
     innovations : DataFrame
         One row per measurement: ``type`` (``gnss_pos``, ``gnss_vel``, ``baro``,
         ``zupt``, ``odometer``, ``nhc``),
@@ -483,6 +521,8 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
         qdiag = qdiag * _smf_scale(cfg, n)
     tau_g = model.gyro_tau if model.gyro_bias == "gauss_markov" else 0.0
     tau_a = model.accel_tau if model.accel_bias == "gauss_markov" else 0.0
+    ncore, i_mis = model.ncore, model.i_mis
+    ix = model.index
     dt_imu = float(np.median(np.diff(t)))
     m_cov = max(1, int(round(cfg.dt_cov / dt_imu)))
 
@@ -509,6 +549,7 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
     ep_rows, sens_rows, cov_rows, innov, rejected = [], [], [], [], []
     last_row = nav._state[:11].copy()
     w_last = np.zeros(3)
+    f_last = np.zeros(3)
     k_done = 0
     out_count = 0
     oe = int(cfg.output_every)
@@ -530,7 +571,7 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
             g_Rv[:, a, a] = g[cv] ** 2
 
     def run_to(k_end: int) -> None:
-        nonlocal k_done, last_row, w_last, out_count
+        nonlocal k_done, last_row, w_last, f_last, out_count
         if k_end <= k_done:
             return
         s, e = k_done + 1, k_end + 1
@@ -546,14 +587,15 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
                                           out_nb, last_row, m_cov)
         if fast and not smooth and not filt.x.any():
             # closed-loop KF between updates: the state is zero, propagate P in place
-            _propagate_nb(rows, f_b, w_b, T, qdiag, tau_g, tau_a, I_n, filt.P, False)
+            _propagate_nb(rows, f_b, w_b, T, qdiag, ncore, i_mis, tau_g, tau_a, I_n, filt.P,
+                          False)
             if not math.isfinite(float(filt.P.sum())):
                 raise FilterDivergenceError("integrate: non-finite covariance after propagation")
             Phi = None
         else:
             Phi = I_n.copy()
             Q = np.zeros((n, n))
-            _propagate_nb(rows, f_b, w_b, T, qdiag, tau_g, tau_a, Phi, Q, True)
+            _propagate_nb(rows, f_b, w_b, T, qdiag, ncore, i_mis, tau_g, tau_a, Phi, Q, True)
         if Phi is None:
             pass
         elif jaz:
@@ -572,7 +614,7 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
             idx = np.arange(out_count, out_count + len(out))
             traj_parts.append(out[(idx % oe) == 0])
             out_count += len(out)
-        w_last = w_b[-1]
+        w_last, f_last = w_b[-1], f_b[-1]
         k_done = k_end
 
     nan3 = [math.nan] * 3
@@ -629,7 +671,21 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
                 x_prior = filt.x.copy()
                 upd = []
                 if kind == 0:
-                    z, H, zv, Hv = _gnss_meas_nb(s, lever, w_last, g_meas[row], dt_al, n, has_vel)
+                    # lever arm and latency used: the configured ones minus their estimated
+                    # errors (the states are used minus true, fed back like the sensor errors)
+                    lev, tau = lever, cfg.latency
+                    if closed and model.lever_arm:
+                        lev = lever - sens[ix["lever_arm"]]
+                    if closed and model.latency:
+                        tau = cfg.latency - float(sens[ix["latency"]][0])
+                    z, H, zv, Hv = _gnss_meas_nb(s, lev, w_last, g_meas[row], dt_al - tau, n,
+                                                 ncore, has_vel)
+                    if tau != 0.0 or model.latency:
+                        a_n = _acceleration_n(s, f_last)
+                        zv -= a_n * tau
+                    if model.misalignment or model.lever_arm or model.latency:
+                        _gnss_optional_columns(model, s, lev, w_last, H, Hv,
+                                               a_n if model.latency else None)
                     upd.append(("gnss_pos", z, H, g_R[row]))
                     if has_vel:
                         upd.append(("gnss_vel", zv, Hv, g_Rv[row]))
@@ -695,7 +751,7 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
             i = j
         run_to(len(t) - 1)
 
-    names = state_names(n)
+    names = state_names(model)
     traj = trajectory_frame(np.vstack(traj_parts) if traj_parts else np.empty((0, 14)))
     ep = np.array(ep_rows).reshape(-1, 11)
     rph = np.column_stack(rot.rph_from_quat(ep[:, 7:11])) if len(ep) else np.empty((0, 3))
@@ -726,6 +782,29 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
                              cov,
                              dict(seconds=sec, imu_samples=len(t),
                                   samples_per_second=len(t) / sec), smoothed, diagnostics)
+
+
+def _acceleration_n(s: np.ndarray, f_b: np.ndarray) -> np.ndarray:
+    """NED acceleration ``C_nb f_b + g_n`` at the navigator state (Coriolis and transport
+    terms, below 3e-3 m/s^2 at 20 m/s, neglected: it only scales the latency terms)."""
+    from ..earth import normal_gravity
+    c_nb = rot.mat_from_quat(s[nk.S_Q:nk.S_Q + 4])
+    return c_nb @ f_b + np.array([0.0, 0.0, float(normal_gravity(s[nk.S_POS], s[nk.S_POS + 2]))])
+
+
+def _gnss_optional_columns(model: ErrorModel, s: np.ndarray, lever: np.ndarray,
+                           w_b: np.ndarray, Hr: np.ndarray, Hv: np.ndarray,
+                           a_n: np.ndarray | None) -> None:
+    """Fill the columns of the optional states in the GNSS ``H`` of :func:`_gnss_meas_nb`
+    (the blocks of :meth:`ErrorModel.H_position` / :meth:`ErrorModel.H_velocity`)."""
+    c_nb = rot.mat_from_quat(s[nk.S_Q:nk.S_Q + 4])
+    v_n = s[nk.S_VEL:nk.S_VEL + 3]
+    hr = model.H_position(lever, c_nb, v_n)
+    hv = model.H_velocity(lever, c_nb, w_b, s[nk.S_POS], a_n if a_n is not None
+                          else np.zeros(3))
+    k = model.ncore
+    Hr[:, k:] = hr[:, k:]
+    Hv[:, k:] = hv[:, k:]
 
 
 def _body_velocity(model: ErrorModel, s: np.ndarray, wheel: np.ndarray, w_ib_b: np.ndarray

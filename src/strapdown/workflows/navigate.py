@@ -138,6 +138,16 @@ def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
                                 doc="odometer/NHC wheel point in body axes FRD"),
         "odometer_sigma": Spec(unit="m/s", default="0.1 m/s", min=1e-12,
                                doc="odometer σ when the file has no sigma_speed column"),
+        "misalignment": Spec(type=bool, default=False,
+                             doc="estimate the 12 sensor-axis couplings"),
+        "sigma_misalignment": Spec(unit="rad", default="1 mrad", min=1e-15),
+        "estimate_lever_arm": Spec(type=bool, default=False,
+                                   doc="estimate the error of lever_arm (3 states)"),
+        "sigma_lever_arm": Spec(unit="m", default="0.1 m", min=1e-15),
+        "latency": Spec(unit="s", default="0 s", doc="GNSS latency used (fix at t is the "
+                                                     "antenna at t - latency)"),
+        "estimate_latency": Spec(type=bool, default=False, doc="estimate the latency error"),
+        "sigma_latency": Spec(unit="s", default="50 ms", min=1e-15),
         "zupt": Spec(type=str, default="off", choices=("off", "detect"),
                      doc="zero-velocity updates at standstills detected from the IMU"),
         "zupt_sigma": Spec(unit="m/s", default="0.02 m/s", min=1e-12, doc="ZUPT σ per axis"),
@@ -206,7 +216,9 @@ def integration_config(table: Mapping[str, Any], overrides: Mapping[str, Any],
             kw[key] = tuple(t[key]) if isinstance(t[key], (list, tuple)) else t[key]
     kw["lever_arm"] = tuple(t["lever_arm"])
     kw["wheel_lever_arm"] = tuple(t["wheel_lever_arm"])
-    for key in ("nhc", "nhc_interval", "nhc_sigma", "odometer_sigma", "zupt_sigma"):
+    for key in ("nhc", "nhc_interval", "nhc_sigma", "odometer_sigma", "zupt_sigma",
+                "misalignment", "sigma_misalignment", "estimate_lever_arm", "sigma_lever_arm",
+                "latency", "estimate_latency", "sigma_latency"):
         kw[key] = t[key]
     kw["gate_probability"] = t["gate_probability"] if t["gate"] else None
     if coning_samples is not None:
