@@ -61,6 +61,15 @@ Trajectory
 GNSS fixes
     ``lat, lon, alt`` [deg, deg, m], optional ``sigma_n, sigma_e, sigma_d`` [m],
     optional ``VN, VE, VD`` [m/s] with ``sigma_vn, sigma_ve, sigma_vd``.
+Odometer
+    ``speed`` [m/s] (forward, signed), optional ``sigma_speed`` [m/s].
+Filter outputs (:func:`strapdown.estimation.integration.integrate`)
+    σ per error state at each measurement epoch (``pos_n, pos_e, pos_d`` [m],
+    ``vel_n, vel_e, vel_d`` [m/s], ``att_n, att_e, att_d`` [rad], ``bg_*``
+    [rad/s], ``ba_*`` [m/s²], ``sg_*``, ``sa_*`` [-] ...); innovations (one row
+    per measurement: ``type, row, accepted, nis, threshold, nu_i, s_i, nnu_i``);
+    rejected measurements. Error states are *estimated minus true*, the
+    attitude error ``phi`` with ``C_nb_est = (I - [phi x]) C_nb``.
 
 Subpackages
 -----------
@@ -81,8 +90,15 @@ io
     Readers and writers of the CSV formats above, with validation.
 config
     TOML configuration with units (pint), validated against schemas.
+estimation
+    Kalman-family filters (KF, sequential, adaptive, Jazwinski, set-membership,
+    RTS), the phi-angle INS error model, INS/GNSS integration with ZUPT,
+    odometer and non-holonomic aiding, standstill detection.
 analysis
-    Studies (errors versus step and method), Allan deviation, error metrics.
+    Studies (errors versus step and method, autonomous compensation), Allan
+    deviation, error metrics.
+report
+    Self-contained HTML reports and the standard plots.
 workflows
     The jobs behind the command line (navigate, simulate, demo, bench, study).
 """

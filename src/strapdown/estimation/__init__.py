@@ -4,6 +4,13 @@
 the sequential (scalar, "compact") Kalman filter, the innovation-based adaptive
 filter (thesis eq. 3.27-3.28), the Jazwinski filter (eq. 3.34-3.37), an
 ellipsoidal set-membership filter, the RTS smoother and χ² innovation gating.
+
+:mod:`strapdown.estimation.error_model`: the phi-angle NED INS error model
+(15/21 states, optional sensor misalignment, GNSS lever arm and latency), Van
+Loan discretization, measurement matrices, closed-loop correction.
+:mod:`strapdown.estimation.integration`: loosely coupled INS/GNSS integration
+(GNSS position/velocity, baro, ZUPT, odometer, non-holonomic constraint; closed
+or open loop; smoothing). :mod:`strapdown.estimation.zupt`: standstill detection.
 """
 
 from strapdown.estimation.filters import (
