@@ -390,3 +390,31 @@ def test_no_warnings_in_normal_operation():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         _run_cv_mc(q_filter=0.1, runs=5, T=20)
+
+
+def test_jazwinski_significance_ignores_scatter_keeps_real_excess():
+    """Random walk x' = w (q = 1e-2 per step) seen with R = 1, window 50. With the correct
+    Q the plain ML q̂ (thesis) is positive on ~44 % of the epochs from innovation scatter
+    alone (mean 8 q: it would inflate a correct filter), with significance 2 on ~4 % (mean
+    0.4 q); with Q 100x too small, significance 2 finds the missing q (mean 2.5 q)."""
+    rng = np.random.default_rng(5)
+    N, q, r = 4000, 1e-2, 1.0
+    x = np.cumsum(np.sqrt(q) * rng.standard_normal(N))
+    z = x + np.sqrt(r) * rng.standard_normal(N)
+
+    def run(q_model, k):
+        f = JazwinskiFilter([0.0], [[1.0]], window_max=50, significance=k)
+        qs = []
+        for zk in z:
+            f.predict([[1.0]], [[q_model]])
+            f.update([zk], [[1.0]], [[r]])
+            qs.append(f.q_hat)
+        return np.array(qs[200:])
+
+    plain, sig = run(q, 0.0), run(q, 2.0)
+    assert np.mean(plain > 0) > 0.3 and plain.mean() > 3 * q
+    assert np.mean(sig > 0) < 0.1 and sig.mean() < 0.5 * q
+    missing = run(q / 100, 2.0)
+    assert q < missing.mean() < 4.0 * q, missing.mean()
+    with pytest.raises(ValueError):
+        JazwinskiFilter([0.0], [[1.0]], significance=-1.0)

@@ -40,6 +40,7 @@ dynamic systems", AIAA J. 3(8), 1965.
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections import deque
 from dataclasses import dataclass, field
@@ -635,7 +636,10 @@ class JazwinskiFilter(KalmanFilter):
     Caveat (thesis eq. 3.38): when ``‖Q‖ ≪ ‖R‖`` a single-step q sample has a
     standard deviation of about ``2 S / (h G Gᵀ hᵀ)``, so q̂ is very noisy. A
     long window and measurements that sense the noise directly (e.g. velocity)
-    are needed.
+    are needed. ``significance = k > 0`` (default 0, the plain ML estimate of
+    the thesis) subtracts ``k`` standard deviations of the window's numerator
+    sum (``Σ 2 s_i²`` under ``q = 0``): q̂ is raised only by innovations
+    significantly larger than predicted, not by the scatter of consistent ones.
 
     Anomalous measurements: with ``gate_probability`` set, a measurement whose
     NIS exceeds the χ² gate is excluded from both the q statistics and the
@@ -645,8 +649,11 @@ class JazwinskiFilter(KalmanFilter):
     """
 
     def __init__(self, x0, P0, *, window_max: int = 20, window_min: int = 3,
-                 gate_during_manoeuvre: bool = False, **kw):
+                 gate_during_manoeuvre: bool = False, significance: float = 0.0, **kw):
         super().__init__(x0, P0, **kw)
+        if not significance >= 0.0:
+            raise ValueError("significance must be >= 0")
+        self.significance = float(significance)
         if not (1 <= window_min <= window_max):
             raise ValueError("need 1 <= window_min <= window_max")
         self.window_max = int(window_max)
@@ -701,14 +708,18 @@ class JazwinskiFilter(KalmanFilter):
         if self._GGt is not None:
             HP0H = np.einsum("ij,jk,ik->i", H, self._P0prior, H)
             HGGH = np.einsum("ij,jk,ik->i", H, self._GGt, H)
-            num = float(np.sum(nu * nu - HP0H - np.diag(R)))
+            s0 = HP0H + np.diag(R)
+            num = float(np.sum(nu * nu - s0))
             den = float(np.sum(HGGH))
             if den > 0.0:
-                self._stats.append((num, den))
+                self._stats.append((num, den, float(np.sum(2.0 * s0 * s0))))
             recent = list(self._stats)[-self.window:]
             if recent:
-                sn = sum(a for a, _ in recent)
-                sd = sum(b for _, b in recent)
+                sn = sum(a for a, _, _ in recent)
+                sd = sum(b for _, b, _ in recent)
+                # with significance k, only the excess beyond k standard deviations of
+                # the sum (var nu_i^2 = 2 s_i^2 when q = 0) counts
+                sn -= self.significance * math.sqrt(sum(c for _, _, c in recent))
                 self.q_hat = max(0.0, sn / sd) if sd > 0 else 0.0
         K = cho_solve(cS, PHt.T).T
         self.x = self.x + K @ nu

@@ -135,7 +135,12 @@ class IntegrationConfig:
         ``G = Q_k^{1/2}`` (eigen square root of the accumulated per-epoch
         ``Q_k``) and ``Q₀ = I``, so ``P⁻ = Φ P Φᵀ + (1 + q̂) Q_k``: q̂ estimates
         a missing *scale* of the process noise instead of adding ``q̂ I`` to
-        states of very different units.
+        states of very different units; ``significance=1`` (q̂ from the excess
+        of the innovations beyond one standard deviation of their window sum:
+        on the test drive with the correct noise the plain ML q̂, driven by the
+        scatter of consistent innovations, inflated all of Q and gave a 1.8°
+        heading RMS instead of the KF's 0.07°; with it 0.5°, still consistent
+        with Q 100x too small).
     dt_cov
         Covariance-propagation interval [s] (rounded to whole IMU samples, at
         least one).
@@ -424,7 +429,7 @@ def _make_filter(cfg: IntegrationConfig, P0: np.ndarray):
     if cfg.filter == "adaptive":
         return AdaptiveKalmanFilter(x0, P0, gate_probability=gp, mode="q", window=20)
     if cfg.filter == "jazwinski":
-        return JazwinskiFilter(x0, P0, gate_probability=gp)
+        return JazwinskiFilter(x0, P0, gate_probability=gp, significance=1.0)
     return SetMembershipFilter(x0, P0 * _smf_scale(cfg, n), scale=np.sqrt(np.diag(P0)))
 
 
