@@ -28,6 +28,21 @@ navigator applies the coning/sculling corrections over ``coning_samples``).
 pyins is given the same rates through its own rate-to-increment conversion
 (``pyins.strapdown.compute_increments_from_imu(..., 'rate')``, linear model).
 
+Time alignment: the GNSS epochs are at whole seconds, the IMU samples at
+``.09, .19, ...``; with 2-sample attitude updates (at ``.09, .29, ...``) the
+navigator is at ``t_n = t_g - 0.11 s`` at each fix, and ``integrate`` carries
+the INS antenna position and velocity to ``t_g`` with the INS acceleration.
+Before it carried the velocity (position only), the velocity innovation held
+``-a (t_g - t_n)``: 0.1-0.3 m/s in the braking and turns of a car (σ_v = 0.1
+m/s), absorbed mainly by the forward accelerometer bias (0.31 mg at the end
+against pyins's -0.13 mg), and the 60 s outage drift (median) was 11.4 m
+against pyins's 6.2 m. ``ours.time_alignment`` reports the navigator-to-fix
+time gap and the effective lag of the velocity innovations regressed on the
+SPAN acceleration (0.122 s before, ~0.04 s after: the residual is in the data,
+the same with one attitude update per sample). The χ² gate (0.9999) rejects
+28 GNSS velocities 0.2-8.5 m/s off SPAN (median over all epochs 0.13 m/s);
+with the gate off the outage drifts equal pyins's to 0.2 m outage by outage.
+
 GNSS: stale epochs (position, σ and velocity repeated exactly; 42 epochs) are
 *dropped* for both filters (they are not new measurements and pyins has no
 gate); large-σ epochs are kept with their own σ (per-epoch R in both filters;
@@ -228,7 +243,31 @@ def run_ours(inp: dict, gnss: pd.DataFrame):
     res = integrate((inp["t"], inp["dtheta"], inp["dv"]), g, inp["pva0"], config())
     rej = res.rejected
     n_rej = {str(k): int(v) for k, v in rej["type"].value_counts().items()} if len(rej) else {}
-    return res.trajectory, {"rejected": n_rej, "filter_seconds": res.timing["seconds"]}
+    # navigator time of each GNSS update: the last trajectory row (attitude update) <= t_g
+    tn = res.trajectory.index.to_numpy(float)
+    tg = g.index.to_numpy(float)
+    k = np.searchsorted(tn, tg + 1e-9, side="right") - 1
+    lag = tg[k >= 0] - tn[k[k >= 0]]
+    return res.trajectory, {"rejected": n_rej, "filter_seconds": res.timing["seconds"],
+                            "gnss_minus_nav_time_s": float(np.median(lag)) if lag.size else
+                            math.nan, "_innovations": res.innovations}
+
+
+def velocity_lag(innov: pd.DataFrame, ref: pd.DataFrame) -> dict:
+    """Effective lag of the INS velocity at the GNSS updates, from the innovations.
+
+    A velocity compared ``τ`` too early gives ``ν = v_ins - v_gnss ≈ -a τ``; ``τ``
+    is the least-squares fit of the accepted north/east velocity innovations on
+    the SPAN horizontal acceleration (central differences of the 1 Hz velocity).
+    """
+    v = innov[(innov["type"] == "gnss_vel") & innov["accepted"]].set_index("t")
+    rv = ref[["VN", "VE"]]
+    acc = ((rv.shift(-1) - rv.shift(1)) / 2.0).reindex(v.index)
+    x = np.r_[acc["VN"].to_numpy(float), acc["VE"].to_numpy(float)]
+    y = np.r_[v["nu_1"].to_numpy(float), v["nu_2"].to_numpy(float)]
+    m = np.isfinite(x) & np.isfinite(y)
+    tau = float(-(x[m] @ y[m]) / (x[m] @ x[m])) if m.sum() > 10 else math.nan
+    return {"velocity_innovation_lag_s": tau, "epochs": int(m.sum() // 2)}
 
 
 # ----------------------------------------------------------------------------- pyins
@@ -305,6 +344,7 @@ def run(root: str = DEFAULT_ROOT, duration: float | None = None, converge_s: flo
                      "velocity_sigma_scale": f"max(1, sigma_h / {VEL_SIGMA_REF_H} m)",
                      "stale": "dropped (both filters)", "large_sigma": "kept with own sigma",
                      "gate_probability_ours": 0.9999, "gate_pyins": "none",
+                     "coning_samples_ours": config().coning_samples,
                      "metric_window": f"t >= t_start + {converge_s} s to the end",
                      "outages": {"period_s": OUTAGE_PERIOD, "lengths_s": list(outage_lengths),
                                  "first_at_s_after_start": OUTAGE_PERIOD}},
@@ -314,10 +354,17 @@ def run(root: str = DEFAULT_ROOT, duration: float | None = None, converge_s: flo
         t_a = time.perf_counter()
         traj, info = fn(inp, inp["gnss"])
         err = errors(traj, ref)
+        innov = info.pop("_innovations", None)
         block = {"aided": summary(err, t_from), **info}
+        if innov is not None:
+            block["time_alignment"] = {"gnss_minus_nav_time_s": info.pop(
+                "gnss_minus_nav_time_s"), **velocity_lag(innov, ref)}
+            block.pop("gnss_minus_nav_time_s", None)
         for L in outage_lengths:
             win = outage_windows(inp["t1"], inp["t_end"], L)
             traj_o, info_o = fn(inp, remove_outages(inp["gnss"], win))
+            info_o.pop("_innovations", None)
+            info_o.pop("gnss_minus_nav_time_s", None)
             err_o = errors(traj_o, ref)
             block[f"outage_{int(L)}s"] = {"drift": drift(err_o, win),
                                           "aided_outside": summary(err_o, t_from), **info_o}

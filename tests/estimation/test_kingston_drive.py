@@ -14,6 +14,13 @@ quality) INSPVA solution, not our own output. Bounds:
   observability in accelerations/turns) and a 3 deg/h gyro bias σ; a 1 deg/h
   unestimated bias over 15 min alone would give 0.25 deg, a wrong gyro sign or
   axis would diverge by degrees within the first turns.
+- time alignment of the GNSS updates: with 2-sample attitude updates at 10 Hz
+  the navigator is 0.11 s behind the whole-second epochs; the velocity
+  innovations regressed on the SPAN acceleration must show an effective lag
+  below 0.08 s (when ``integrate`` did not carry the velocity to the epoch the
+  fitted lag was 0.12 s and the 60 s outage drift of the whole drive doubled,
+  11.4 m against 6.0 m; the residual ~0.04 s is in the data, the same with one
+  update per sample).
 - outage drift: finite, positive, below 50 m (a tactical INS free for 60 s at
   car dynamics drifts a few metres; a broken mechanization drifts hundreds),
   and larger for 60 s than for 30 s outages (median over the outages).
@@ -59,6 +66,13 @@ def test_initialization_uses_static_interval(result):
     # levelling of the static accelerometer agrees with SPAN's roll/pitch to 0.1 deg
     assert abs(init["levelling_deg"]["roll"] - init["pva0"]["roll"]) < 0.1
     assert abs(init["levelling_deg"]["pitch"] - init["pva0"]["pitch"]) < 0.1
+
+
+def test_gnss_velocity_time_aligned(result):
+    ta = result["ours"]["time_alignment"]
+    assert ta["epochs"] > 800
+    assert 0.1 < ta["gnss_minus_nav_time_s"] < 0.12       # the gap the extrapolation bridges
+    assert abs(ta["velocity_innovation_lag_s"]) < 0.08
 
 
 def test_outage_drift_finite_and_growing(result):

@@ -22,10 +22,13 @@ thesis ch. 3):
   ones, whose ``predict`` adapts Q) sees one prediction per measurement epoch;
 - at each GNSS epoch ``t_g`` the navigator has run to its last completed
   attitude update ``t_n <= t_g`` (``t_g - t_n`` is below one attitude-update
-  interval, ``coning_samples / f_imu``); the INS antenna position is extrapolated
-  with the INS velocity, ``p_ant = p(t_n) + v (t_g - t_n) + C_nb l_b``, which
-  leaves a time-alignment error ``~ a (t_g - t_n)^2 / 2`` (below 0.1 mm for
-  10 m/s^2 and 5 ms). The covariance is propagated to the last IMU sample
+  interval, ``coning_samples / f_imu``, or larger when the GNSS epochs fall
+  between IMU samples); the INS antenna state is carried to ``t_g`` (minus the
+  latency used) with the INS acceleration ``a_n = C_nb f_b + g_n``:
+  ``p_ant = p(t_n) + v dt + a_n dt^2 / 2 + C_nb l_b``, ``v_ant = v(t_n) + a_n dt
+  + ...`` (the Kingston drive, GNSS at whole seconds, IMU at .09, .19, ...: with
+  2-sample updates ``dt = 0.11 s``, and without the velocity term the 60 s
+  outage drift doubled). The covariance is propagated to the last IMU sample
   ``<= t_g`` (not to ``t_g``; the remainder is < 1 IMU sample);
 - measurements (Groves eq. 14.x, :meth:`ErrorModel.H_position`,
   :meth:`ErrorModel.H_velocity`): ``z_r = p_ant_ins - p_gnss`` in NED metres at the
@@ -561,7 +564,7 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
     I_n = np.eye(n)
     smooth = bool(cfg.smooth)
     # smoother storage (only with smooth=True): per epoch group
-    sm = dict(xf=[], Pf=[], xp=[], Pp=[], Phi=[], ref=[], dt=[], sens=[])
+    sm = dict(xf=[], Pf=[], xp=[], Pp=[], Phi=[], ref=[], dt=[], acc=[], sens=[])
     phi_acc = [I_n.copy()]           # transition since the last epoch group
 
     g_meas = np.ascontiguousarray(np.column_stack(
@@ -685,9 +688,15 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
                         tau = cfg.latency - float(sens[ix["latency"]][0])
                     z, H, zv, Hv = _gnss_meas_nb(s, lev, w_last, g_meas[row], dt_al - tau, n,
                                                  ncore, has_vel)
-                    if tau != 0.0 or model.latency:
-                        a_n = _acceleration_n(s, f_last)
-                        zv -= a_n * tau
+                    # the fix is the antenna state at t_g - tau, the navigator is at
+                    # t_n = t_g - dt_al: carry the velocity (and the position's second-order
+                    # term) over dt_al - tau with the INS acceleration (without it the
+                    # velocity innovation holds -a dt_al: 0.1-0.3 m/s for a braking car at
+                    # dt_al = 0.11 s, read by the filter as an accelerometer bias)
+                    a_n = _acceleration_n(s, f_last)
+                    dt_e = dt_al - tau
+                    zv += a_n * dt_e
+                    z += 0.5 * a_n * dt_e * dt_e
                     if model.misalignment or model.lever_arm or model.latency:
                         _gnss_optional_columns(model, s, lev, w_last, H, Hv,
                                                a_n if model.latency else None)
@@ -736,7 +745,8 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
                 ref = est.copy()
                 if not closed:
                     est = model.correct(est, dx)
-                est = _extrapolate(est, dt_al)
+                acc = _acceleration_n(nav._state, f_last)
+                est = _extrapolate(est, dt_al, acc)
                 ep_rows.append(est)
                 sens_rows.append((sens[9:] + filt.x[9:]) if closed else filt.x[9:].copy())
                 cov_rows.append(filt.P.copy())
@@ -751,6 +761,7 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
                 sm["Phi"].append(phi_acc[0])
                 sm["ref"].append(ref)
                 sm["dt"].append(dt_al)
+                sm["acc"].append(acc)
                 sm["sens"].append(sens.copy() if closed else np.zeros(n))
                 phi_acc[0] = I_n.copy()
             i = j
@@ -842,13 +853,16 @@ def _correct_navigator(nav: Navigator, dx: np.ndarray) -> None:
     s[nk.S_VEL_PREV:nk.S_VEL_PREV + 3] += d[3:]
 
 
-def _extrapolate(est: np.ndarray, dt_al: float) -> np.ndarray:
-    """Move a solution row from the navigator time ``t_n`` to ``t_e = t_n + dt_al`` with its velocity."""
+def _extrapolate(est: np.ndarray, dt_al: float, a_n: np.ndarray) -> np.ndarray:
+    """Move a solution row from the navigator time ``t_n`` to ``t_e = t_n + dt_al``:
+    position with ``v dt + a dt^2 / 2``, velocity with ``a dt`` (``a_n`` NED)."""
     est = est.copy()
     r_m, r_n = radii_of_curvature_nb(est[1])
-    est[1] += est[4] * dt_al / (r_m + est[3])
-    est[2] += est[5] * dt_al / ((r_n + est[3]) * math.cos(est[1]))
-    est[3] -= est[6] * dt_al
+    d = est[4:7] * dt_al + 0.5 * a_n * dt_al * dt_al
+    est[1] += d[0] / (r_m + est[3])
+    est[2] += d[1] / ((r_n + est[3]) * math.cos(est[1]))
+    est[3] -= d[2]
+    est[4:7] += a_n * dt_al
     return est
 
 
@@ -884,7 +898,7 @@ def _smooth_epochs(sm: dict, model: ErrorModel, names: list[str]) -> pd.DataFram
                                  np.array(sm["Pp"]), np.array(sm["Phi"][1:]).reshape(-1, n, n))
     rows = []
     for k in range(N):
-        est = _extrapolate(model.correct(sm["ref"][k], xs_s[k]), sm["dt"][k])
+        est = _extrapolate(model.correct(sm["ref"][k], xs_s[k]), sm["dt"][k], sm["acc"][k])
         rows.append(np.r_[est, rot.rph_from_quat(est[7:11])])
     df = trajectory_frame(np.array(rows).reshape(-1, 14))
     sens_s = np.array(sm["sens"])[:, 9:] + xs_s[:, 9:]
