@@ -473,20 +473,25 @@ def test_H_velocity_matches_truth_and_finite_difference():
     np.testing.assert_allclose(v_ant(c_nb, v_n, w_b), v_true, atol=1e-9)
     assert np.linalg.norm(v_true - v_n) > 0.01
     H = model.H_velocity(LEVER, c_nb, w_b, lat)
-    fd = np.zeros((3, model.n))
+    fd = _fd_velocity_jacobian(model, v_ant, c_nb, v_n, w_b)
+    np.testing.assert_allclose(H, fd, rtol=0, atol=1e-7)
+
+
+def _fd_velocity_jacobian(model, fun, c_nb, v_n, w_b, eps=1e-6):
+    """Central differences of ``fun(C_nb_est, v_est, w_est)`` in every state of ``model``
+    (the INS uses the erroneous attitude, velocity and rate)."""
     iv, ia = model.index["vel"], model.index["att"]
     ibg, isg = model.index["gyro_bias"], model.index["gyro_scale"]
+    fd = np.zeros((3, model.n))
     for j in range(model.n):
-        eps = 1e-6
         z = []
         for s in (1, -1):
             dx = np.zeros(model.n)
             dx[j] = s * eps
             c = rot.mat_from_rotvec(-dx[ia]) @ c_nb
-            w = w_b * (1 + dx[isg]) + dx[ibg]   # INS uses the erroneous rate
-            z.append(v_ant(c, v_n + dx[iv], w))
+            z.append(fun(c, v_n + dx[iv], w_b * (1 + dx[isg]) + dx[ibg]))
         fd[:, j] = (z[0] - z[1]) / (2 * eps)
-    np.testing.assert_allclose(H, fd, rtol=0, atol=1e-7)
+    return fd
 
 
 def test_H_body_velocity_matches_truth_and_finite_difference():
@@ -510,18 +515,8 @@ def test_H_body_velocity_matches_truth_and_finite_difference():
     v_true = m_eb.T @ TURN.velocity_ecef(tt)[0] + np.cross(TURN.w_eb_b(tt)[0], wheel)
     np.testing.assert_allclose(v_point(c_nb, v_n, w_b), v_true, atol=1e-4)
     H = model.H_body_velocity(c_nb, v_n, wheel, w_b)
-    iv, ia = model.index["vel"], model.index["att"]
-    ibg, isg = model.index["gyro_bias"], model.index["gyro_scale"]
-    fd = np.zeros((3, model.n))
-    for j in range(model.n):
-        eps = 1e-6
-        z = []
-        for s in (1, -1):
-            dx = np.zeros(model.n)
-            dx[j] = s * eps
-            c = rot.mat_from_rotvec(-dx[ia]) @ c_nb
-            z.append(v_point(c, v_n + dx[iv], w_b * (1 + dx[isg]) + dx[ibg]))
-        fd[:, j] = (z[0] - z[1]) / (2 * eps)
+    ia = model.index["att"]
+    fd = _fd_velocity_jacobian(model, v_point, c_nb, v_n, w_b)
     other = np.r_[0:6, 9:model.n]
     np.testing.assert_allclose(H[:, other], fd[:, other], rtol=0, atol=1e-7)
     # attitude: up to the neglected earth-rate lever-arm term |w_ie| |l| per radian
