@@ -23,7 +23,8 @@ CFG = IntegrationConfig(sigma_pos=3.0, sigma_vel=0.3, sigma_att=(D(0.5), D(0.5),
                         sigma_gyro_bias=D(3.0) / 3600, sigma_accel_bias=2e-2,
                         arw=GYRO["white_noise"], vrw=ACC["white_noise"],
                         gyro_bias_instability=GYRO["random_walk"],
-                        accel_bias_instability=ACC["random_walk"], lever_arm=(1.0, 0.3, -1.2))
+                        accel_bias_instability=ACC["random_walk"], lever_arm=(1.0, 0.3, -1.2),
+                        keep_covariance=True)
 GNSS = {"rate": 1.0, "sigma_horizontal": 1.5, "sigma_vertical": 3.0, "sigma_velocity": 0.05,
         "lever_arm": [1.0, 0.3, -1.2]}
 INIT_ERR = dict(lat=2.0 / 111e3, heading=1.0, roll=0.2, pitch=-0.2, VN=0.1)
@@ -634,3 +635,16 @@ def test_misalignment_states(drive):
                               e).mean())
     assert np.sum(hits) >= 22, hits
     assert all(4.0 < v < 15.0 for v in nees), nees
+
+
+def test_covariance_history_only_when_asked(drive, nominal):
+    imu, gnss, _, _, res = nominal
+    n = 60 * int(RATE)
+    short = tuple(x[:n] for x in imu)
+    lean = integrate(short, gnss.loc[:59.0], drive["pva"],
+                     IntegrationConfig(**{**CFG.__dict__, "keep_covariance": False}))
+    full = integrate(short, gnss.loc[:59.0], drive["pva"], CFG)
+    assert lean.covariance is None and full.covariance.shape == (len(full.sigma), 15, 15)
+    pd.testing.assert_frame_equal(lean.sigma, full.sigma)
+    np.testing.assert_array_equal(np.sqrt(np.diagonal(full.covariance, axis1=1, axis2=2)),
+                                  full.sigma.to_numpy())

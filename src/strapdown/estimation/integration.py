@@ -199,6 +199,10 @@ class IntegrationConfig:
         return :attr:`IntegrationResult.smoothed`. Only then are the per-epoch
         moments and transition matrices stored (memory grows with the number
         of epochs); otherwise nothing per epoch is kept for it.
+    keep_covariance
+        Keep the full posterior covariance of every epoch
+        (:attr:`IntegrationResult.covariance`, ``n^2`` values per epoch, e.g.
+        for NEES); by default only the σ (its diagonal) is kept.
     """
 
     states: int = 15
@@ -236,6 +240,7 @@ class IntegrationConfig:
     nhc_interval: float = 0.2
     nhc_sigma: float = 0.1
     smooth: bool = False
+    keep_covariance: bool = False
 
     def __post_init__(self) -> None:
         if self.states not in (15, 21):
@@ -317,8 +322,9 @@ class IntegrationResult:
         ``nu_1..3``, ``s_1..3`` (sqrt of diag S), ``nnu_1..3 = nu / s``.
     rejected : DataFrame
         Gated measurements: ``t, type, row, nis, threshold``.
-    covariance : ndarray (n_epochs, n, n)
-        Posterior covariance at each epoch.
+    covariance : ndarray (n_epochs, n, n) or None
+        Posterior covariance at each epoch with
+        ``IntegrationConfig(keep_covariance=True)``, else None.
     timing : dict
         ``seconds``, ``imu_samples``, ``samples_per_second``.
     smoothed : DataFrame or None
@@ -563,6 +569,7 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
     oe = int(cfg.output_every)
     I_n = np.eye(n)
     smooth = bool(cfg.smooth)
+    keep_cov = bool(cfg.keep_covariance)
     # smoother storage (only with smooth=True): per epoch group
     sm = dict(xf=[], Pf=[], xp=[], Pp=[], Phi=[], ref=[], dt=[], acc=[], sens=[])
     phi_acc = [I_n.copy()]           # transition since the last epoch group
@@ -749,7 +756,7 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
                 est = _extrapolate(est, dt_al, acc)
                 ep_rows.append(est)
                 sens_rows.append((sens[9:] + filt.x[9:]) if closed else filt.x[9:].copy())
-                cov_rows.append(filt.P.copy())
+                cov_rows.append(filt.P.copy() if keep_cov else np.diagonal(filt.P).copy())
             if smooth:
                 # moments of the error of the *reference* solution of the group (closed loop:
                 # the fed-back solution, whose error has the filtered mean filt.x = 0 and the
@@ -772,10 +779,13 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
     ep = np.array(ep_rows).reshape(-1, 11)
     rph = np.column_stack(rot.rph_from_quat(ep[:, 7:11])) if len(ep) else np.empty((0, 3))
     epochs = trajectory_frame(np.hstack([ep, rph]))
-    cov = np.array(cov_rows).reshape(-1, n, n)
+    if keep_cov:
+        cov = np.array(cov_rows).reshape(-1, n, n)
+        var = np.diagonal(cov, axis1=1, axis2=2)
+    else:
+        cov, var = None, np.array(cov_rows).reshape(-1, n)
     t_ep = pd.Index(ep[:, 0], name="t")
-    sig_df = pd.DataFrame(np.sqrt(np.diagonal(cov, axis1=1, axis2=2)), columns=names,
-                          index=t_ep)
+    sig_df = pd.DataFrame(np.sqrt(var), columns=names, index=t_ep)
     sens_df = pd.DataFrame(np.array(sens_rows).reshape(-1, n - 9), columns=names[9:],
                            index=t_ep.copy())
     icols = (["t", "type", "row", "accepted", "nis", "threshold"]

@@ -372,7 +372,7 @@ def flight_summary(run: FlightRun, name: str | None = None) -> dict[str, Any]:
     sens_norm = {c: float((sens[c] - truth_s[c]) / sig[c].iloc[-1]) for c in sens.index}
     rej = res.rejected
     return {
-        "filter": name, "states": int(res.covariance.shape[1]), "seed": run.scenario.seed,
+        "filter": name, "states": int(res.sigma.shape[1]), "seed": run.scenario.seed,
         "duration_s": float(run.scenario.profile.duration),
         "imu_samples": int(res.timing["imu_samples"]),
         "horizontal_rms_m": _rms(h), "horizontal_max_m": float(h.max()),
@@ -525,7 +525,7 @@ def _figures(run: FlightRun, closed_coning: dict[str, pd.Series] | None) -> dict
 
 def _parameters_table(run: FlightRun) -> pd.DataFrame:
     sc = run.scenario
-    cfg = integration_config(next(iter(run.results)), run.result.covariance.shape[1])
+    cfg = integration_config(next(iter(run.results)), run.result.sigma.shape[1])
     d = run.initial_errors
     rows = [
         ("seed", sc.seed),
