@@ -72,10 +72,15 @@ to the end. Outages: GNSS epochs removed in ``[t1 + 300 j, t1 + 300 j + L)``,
 ``j = 1, 2, ...`` (every 5 minutes), ``L = 30 s`` and ``60 s``; the drift is
 the horizontal error at the last reference epoch before the outage ends
 (the real-time solution, before the first GNSS update after the outage).
+
+A third run, ``ours_nhc``, adds the land-vehicle aid pyins's loosely coupled
+filter does not use here: the non-holonomic constraint (:data:`VEHICLE`), same
+GNSS, same outages; ``settings.vehicle_mounting_deg`` reports the mounting used.
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -88,10 +93,20 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from strapdown.analysis.metrics import trajectory_errors
 from strapdown.estimation.integration import IntegrationConfig, integrate
+from strapdown.estimation.vehicle import estimate_mounting
 from strapdown.io.kingston import DEFAULT_ROOT, read_kingston
 
 DEG_H = math.radians(1.0) / 3600.0          # 1 deg/h in rad/s
 MG = 9.80665e-3                             # 1 mg in m/s^2
+#: Land-vehicle aid of the third run (``ours_nhc``): the non-holonomic constraint,
+#: σ 0.2 m/s every 0.5 s, on the vehicle axes given by the IMU mounting estimated
+#: from our own GNSS-aided solution (:func:`strapdown.estimation.vehicle.estimate_mounting`:
+#: pitch 0.89 deg, heading 0.20 deg; without it the NHC forced a vertical velocity
+#: of 0.9 deg x speed and the vertical RMS grew from 0.9 m to 4.3 m). The OBD-II
+#: odometer (1 Hz, whole km/h, lagging the SPAN speed) is not used: with σ 0.3 m/s
+#: its innovations had a 0.26 m/s scatter and it made the 60 s outage drift larger
+#: (6.9 m against 2.1 m with the NHC alone, first 20 minutes).
+VEHICLE = {"odometer": False, "odometer_sigma": 0.3, "nhc_sigma": 0.2, "nhc_interval": 0.5}
 
 #: IMU noise (see the module notes).
 NOISE = dict(arw=math.radians(0.25) / 60.0,           # rad/sqrt(s)
@@ -143,7 +158,9 @@ def prepare(drive, duration: float | None = None) -> dict:
         gn[c] = s * scale
     gn = gn[["lat", "lon", "alt", "sigma_n", "sigma_e", "sigma_d", "VN", "VE", "VD",
              "sigma_vn", "sigma_ve", "sigma_vd", "large_sigma"]]
-    return dict(t=t, dtheta=dth, dv=dv, rates=(w, f), gnss=gn, pva0=pva0, t1=float(t[0]),
+    odo = drive.odometer
+    odo = odo[(odo.index > t[0]) & (odo.index <= t[-1])]
+    return dict(t=t, dtheta=dth, dv=dv, rates=(w, f), gnss=gn, pva0=pva0, t1=float(t[0]), odo=odo,
                 t_end=float(t[-1]), levelling_deg=lev, n_stale_dropped=int(
                     (g["stale"] & (g.index >= t[0]) & (g.index <= t[-1])).sum()),
                 ref_init_epoch=float(r0.name))
@@ -238,9 +255,16 @@ def config() -> IntegrationConfig:
         gate_probability=0.9999, feedback="closed", coning_samples=2, output_every=1)
 
 
-def run_ours(inp: dict, gnss: pd.DataFrame):
+def run_ours(inp: dict, gnss: pd.DataFrame, vehicle: bool = False):
     g = gnss.drop(columns=["large_sigma"])
-    res = integrate((inp["t"], inp["dtheta"], inp["dv"]), g, inp["pva0"], config())
+    cfg, odo = config(), None
+    if vehicle:
+        cfg = dataclasses.replace(cfg, nhc=True, nhc_sigma=VEHICLE["nhc_sigma"],
+                                  nhc_interval=VEHICLE["nhc_interval"],
+                                  odometer_sigma=VEHICLE["odometer_sigma"],
+                                  vehicle_mounting=inp["mounting"])
+        odo = inp["odo"] if VEHICLE["odometer"] else None
+    res = integrate((inp["t"], inp["dtheta"], inp["dv"]), g, inp["pva0"], cfg, odometer=odo)
     rej = res.rejected
     n_rej = {str(k): int(v) for k, v in rej["type"].value_counts().items()} if len(rej) else {}
     # navigator time of each GNSS update: the last trajectory row (attitude update) <= t_g
@@ -349,10 +373,13 @@ def run(root: str = DEFAULT_ROOT, duration: float | None = None, converge_s: flo
                      "outages": {"period_s": OUTAGE_PERIOD, "lengths_s": list(outage_lengths),
                                  "first_at_s_after_start": OUTAGE_PERIOD}},
     }
-    runners = [("ours", run_ours)] + ([("pyins", run_pyins)] if with_pyins else [])
+    runners = ([("ours", run_ours)] + ([("pyins", run_pyins)] if with_pyins else [])
+               + [("ours_nhc", lambda i, g: run_ours(i, g, vehicle=True))])
     for name, fn in runners:
         t_a = time.perf_counter()
         traj, info = fn(inp, inp["gnss"])
+        if name == "ours":
+            inp["mounting"] = estimate_mounting(traj)
         err = errors(traj, ref)
         innov = info.pop("_innovations", None)
         block = {"aided": summary(err, t_from), **info}
@@ -370,6 +397,7 @@ def run(root: str = DEFAULT_ROOT, duration: float | None = None, converge_s: flo
                                           "aided_outside": summary(err_o, t_from), **info_o}
         block["runtime_s"] = time.perf_counter() - t_a
         out[name] = block
+    out["settings"]["vehicle_mounting_deg"] = [math.degrees(a) for a in inp["mounting"]]
     out["runtime_s"] = time.perf_counter() - tic
     return out
 

@@ -648,3 +648,39 @@ def test_covariance_history_only_when_asked(drive, nominal):
     pd.testing.assert_frame_equal(lean.sigma, full.sigma)
     np.testing.assert_array_equal(np.sqrt(np.diagonal(full.covariance, axis1=1, axis2=2)),
                                   full.sigma.to_numpy())
+
+
+def test_nhc_needs_the_mounting_and_it_is_estimated(drive, nominal):
+    """IMU mounted pitched 1.0 deg and yawed 0.5 deg in the car (increments and attitude
+    rotated by the known mat_bv): estimate_mounting recovers it from a GNSS-only solution;
+    with it the NHC bridges a 180 s outage, with the mounting left at zero it corrupts the
+    vertical channel (it claims a vertical velocity of 1 deg x speed that is not there)."""
+    from strapdown.estimation.vehicle import estimate_mounting
+    mount = (0.0, D(1.0), D(0.5))
+    mat_bv = rot.mat_from_rph(*mount)
+    imu, gnss, _, _, _ = nominal
+    t, g, a = imu
+    imu_m = (t, g @ mat_bv.T, a @ mat_bv.T)
+    pva = dict(drive["pva"])
+    q = rot.quat_mult(rot.quat_from_rph(*np.radians([pva["roll"], pva["pitch"], pva["heading"]])),
+                      rot.quat_from_mat(mat_bv.T))
+    pva["roll"], pva["pitch"], pva["heading"] = np.degrees(rot.rph_from_quat(q))
+    est = estimate_mounting(integrate(imu_m, gnss, pva, CFG).epochs)
+    np.testing.assert_allclose(est[1:], mount[1:], atol=D(0.05))
+    g_out = gnss[(gnss.index <= 150.0) | (gnss.index >= 330.0)]
+    res = {}
+    for label, m in (("right", est), ("zero", (0.0, 0.0, 0.0))):
+        cfg = IntegrationConfig(**{**CFG.__dict__, "nhc": True, "vehicle_mounting": m})
+        res[label] = integrate(imu_m, g_out, pva, cfg)
+    h_right, e_right, sig = _outage_end(drive, _body_to_vehicle(res["right"], mat_bv))
+    h_zero, e_zero, _ = _outage_end(drive, _body_to_vehicle(res["zero"], mat_bv))
+    assert h_right < 5.0 and abs(e_right[2]) < 3 * sig["pos_d"]
+    assert abs(e_zero[2]) > 3 * abs(e_right[2]) and h_zero > h_right
+
+
+def _body_to_vehicle(res, mat_bv):
+    """The result with its attitude turned back to the vehicle axes (truth: the car's)."""
+    tr = res.trajectory.copy()
+    q = rot.quat_mult(tr[["q_w", "q_x", "q_y", "q_z"]].to_numpy(), rot.quat_from_mat(mat_bv))
+    tr[["q_w", "q_x", "q_y", "q_z"]] = q
+    return type(res)(**{**res.__dict__, "trajectory": tr})

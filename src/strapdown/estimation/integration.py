@@ -180,7 +180,13 @@ class IntegrationConfig:
         Body axes (FRD) position of the vehicle point whose forward speed the
         odometer measures and whose lateral and vertical velocities the
         non-holonomic constraint sets to zero (rear-axle centre on the ground)
-        [m]. The IMU axes are taken as aligned with the vehicle axes.
+        [m].
+    vehicle_mounting
+        Roll, pitch, heading [rad] of the IMU body axes relative to the vehicle
+        axes (``mat_bv = mat_from_rph(...)``, ``v_vehicle = mat_bv^T v_b``); the
+        odometer and NHC act on the vehicle axes. A mounting pitch of 0.3 deg
+        left out makes the NHC claim a vertical velocity 0.3 deg x speed that is
+        not there (see :func:`strapdown.estimation.vehicle.estimate_mounting`).
     misalignment, sigma_misalignment
         Estimate the 12 off-diagonal sensor couplings (6 gyro, 6 accelerometer;
         :class:`ErrorModel` ``misalignment``), initial σ [rad] (random constants).
@@ -229,6 +235,7 @@ class IntegrationConfig:
     zupt_sigma: float = 0.02
     odometer_sigma: float = 0.1
     wheel_lever_arm: Any = (0.0, 0.0, 0.0)
+    vehicle_mounting: Any = (0.0, 0.0, 0.0)
     misalignment: bool = False
     sigma_misalignment: float = 1e-3
     estimate_lever_arm: bool = False
@@ -260,10 +267,10 @@ class IntegrationConfig:
             v = getattr(self, key)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{key} must be finite and > 0, got {v!r}")
-        for key in ("lever_arm", "wheel_lever_arm"):
+        for key in ("lever_arm", "wheel_lever_arm", "vehicle_mounting"):
             v = np.asarray(getattr(self, key), dtype=float)
             if v.shape not in ((), (3,)) or not np.all(np.isfinite(v)):
-                raise ValueError(f"{key} must be 3 finite numbers (body axes, m), got "
+                raise ValueError(f"{key} must be 3 finite numbers, got "
                                  f"{getattr(self, key)!r}")
 
     def error_model(self) -> ErrorModel:
@@ -528,6 +535,7 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
     closed = cfg.feedback == "closed"
     lever = np.broadcast_to(np.asarray(cfg.lever_arm, dtype=float), (3,)).copy()
     wheel = np.broadcast_to(np.asarray(cfg.wheel_lever_arm, dtype=float), (3,)).copy()
+    mat_vb = rot.mat_from_rph(*np.broadcast_to(np.asarray(cfg.vehicle_mounting, float), (3,))).T
     qdiag = np.ascontiguousarray(np.diag(model.G(np.r_[0, 0, 0, 0, 0, 0, 0, 1.0, 0, 0, 0])
                                          @ model.Qc() @ model.G(
                                              np.r_[0, 0, 0, 0, 0, 0, 0, 1.0, 0, 0, 0]).T))
@@ -721,7 +729,7 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
                     upd.append(("zupt", s[nk.S_VEL:nk.S_VEL + 3].copy(), H,
                                 np.eye(3) * zu["sigma_v"][row] ** 2))
                 else:
-                    z, H = _body_velocity(model, s, wheel, w_last)
+                    z, H = _body_velocity(model, s, wheel, w_last, mat_vb)
                     if kind == 4:
                         upd.append(("odometer", z[:1] - od["speed"][row], H[:1],
                                     np.array([[od["sigma_speed"][row] ** 2]])))
@@ -833,20 +841,21 @@ def _gnss_optional_columns(model: ErrorModel, s: np.ndarray, lever: np.ndarray,
     Hv[:, k:] = hv[:, k:]
 
 
-def _body_velocity(model: ErrorModel, s: np.ndarray, wheel: np.ndarray, w_ib_b: np.ndarray
-                   ) -> tuple[np.ndarray, np.ndarray]:
-    """INS-predicted body-axes velocity of the wheel point and its ``H`` (odometer, NHC).
+def _body_velocity(model: ErrorModel, s: np.ndarray, wheel: np.ndarray, w_ib_b: np.ndarray,
+                   mat_vb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """INS-predicted vehicle-axes velocity of the wheel point and its ``H`` (odometer, NHC).
 
     ``v_b = C_bn v_n + (w_ib_b - C_bn w_ie_n) x l`` at the navigator state ``s``
-    (transport rate neglected: below 1e-5 rad/s for a land vehicle);
-    ``w_ib_b`` is the mean compensated rate of the last covariance interval.
+    (transport rate neglected: below 1e-5 rad/s for a land vehicle), resolved in
+    the vehicle axes ``v_v = mat_vb v_b``; ``w_ib_b`` is the mean compensated rate
+    of the last covariance interval.
     """
     lat = s[nk.S_POS]
     c_nb = rot.mat_from_quat(s[nk.S_Q:nk.S_Q + 4])
     v_n = s[nk.S_VEL:nk.S_VEL + 3]
     w_ie = np.array([math.cos(lat), 0.0, -math.sin(lat)]) * EARTH_RATE
     v_b = c_nb.T @ v_n + np.cross(w_ib_b - c_nb.T @ w_ie, wheel)
-    return v_b, model.H_body_velocity(c_nb, v_n, wheel, w_ib_b)
+    return mat_vb @ v_b, mat_vb @ model.H_body_velocity(c_nb, v_n, wheel, w_ib_b)
 
 
 def _correct_navigator(nav: Navigator, dx: np.ndarray) -> None:
