@@ -333,7 +333,7 @@ def test_odometer_nhc_zupt_from_the_command_line(data, tmp_path):
     write_gnss(g[["lat", "lon", "alt", "sigma_n", "sigma_e", "sigma_d"]], tmp_path / "g.csv")
     cfg = tmp_path / "aids.toml"
     cfg.write_text(CONFIG + 'nhc = true\nzupt = "detect"\nwheel_lever_arm = ["0 m", "0 m", '
-                   '"0 m"]\n')
+                   '"0 m"]\nvehicle_mounting = ["0 deg", "0 deg", "0 deg"]\n')
     drift = {}
     for name, extra in (("ins", ["--config", str(data["config"])]),
                         ("aids", ["--config", str(cfg), "--odometer", str(tmp_path / "odo.csv")])):

@@ -136,6 +136,10 @@ def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
                           doc="NHC σ of the lateral and vertical velocity"),
         "wheel_lever_arm": Spec(type=list, unit="m", length=3, default=["0 m", "0 m", "0 m"],
                                 doc="odometer/NHC wheel point in body axes FRD"),
+        "vehicle_mounting": Spec(type=list, unit="rad", length=3,
+                                 default=["0 deg", "0 deg", "0 deg"],
+                                 doc="roll, pitch, heading of the IMU in the vehicle (NHC, "
+                                     "odometer)"),
         "odometer_sigma": Spec(unit="m/s", default="0.1 m/s", min=1e-12,
                                doc="odometer σ when the file has no sigma_speed column"),
         "misalignment": Spec(type=bool, default=False,
@@ -216,6 +220,7 @@ def integration_config(table: Mapping[str, Any], overrides: Mapping[str, Any],
             kw[key] = tuple(t[key]) if isinstance(t[key], (list, tuple)) else t[key]
     kw["lever_arm"] = tuple(t["lever_arm"])
     kw["wheel_lever_arm"] = tuple(t["wheel_lever_arm"])
+    kw["vehicle_mounting"] = tuple(t["vehicle_mounting"])
     for key in ("nhc", "nhc_interval", "nhc_sigma", "odometer_sigma", "zupt_sigma",
                 "misalignment", "sigma_misalignment", "estimate_lever_arm", "sigma_lever_arm",
                 "latency", "estimate_latency", "sigma_latency"):
