@@ -84,3 +84,16 @@ def test_outage_drift_finite_and_growing(result):
         assert 0.0 < d["median_m"] <= d["max_m"] < 50.0
     assert d60["median_m"] > d30["median_m"]
     assert d60["growth_median_m"] > d30["growth_median_m"]
+
+
+def test_nhc_with_estimated_mounting_reduces_outage_drift(result):
+    """The non-holonomic constraint on the vehicle axes (mounting estimated from our own
+    GNSS-aided solution, not from the reference) bridges the 60 s outages better than the
+    INS alone (whole drive: median 2.1 m against 6 m)."""
+    mount = result["settings"]["vehicle_mounting_deg"]
+    assert abs(mount[1]) < 3.0 and abs(mount[2]) < 3.0      # a mounting, not a wrong axis
+    d = result["ours"]["outage_60s"]["drift"]["median_m"]
+    d_nhc = result["ours_nhc"]["outage_60s"]["drift"]["median_m"]
+    assert d_nhc < 0.7 * d, (d_nhc, d)
+    assert result["ours_nhc"]["aided"]["vertical_rms_m"] < 1.5 * result["ours"]["aided"][
+        "vertical_rms_m"]
