@@ -353,6 +353,42 @@ def study_integration(
     console.print("most to least accurate: " + " > ".join(result["ranking"]))
 
 
+@study_app.command("damping")
+def study_damping(
+    zeta: float = typer.Option(0.3, "--zeta", help="Damping ratio of the damped runs."),
+    duration: float = typer.Option(14400.0, "--duration", help="Simulated time [s]."),
+    rate: float = typer.Option(5.0, "--rate", help="IMU rate [Hz]."),
+    channel: str = typer.Option("east", "--channel", help="east | north"),
+    dv0: float = typer.Option(1.0, "--dv0", help="Initial velocity error [m/s]."),
+    accel_bias: float = typer.Option(0.0, "--accel-bias", help="Accelerometer bias [m/s^2]."),
+    drift: float = typer.Option(0.01, "--drift", help="Gyro drift for the steady-tilt table "
+                                "[deg/h]."),
+    as_json: bool = typer.Option(False, "--json", help="Print the tables as JSON."),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Write the figure to this PNG."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Write the transient to this CSV."),
+) -> None:
+    """Schuler damping (thesis 2.5): error transient with and without damping
+    (feedback and forward link around the first integrator) and the steady
+    error from a constant gyro drift versus the gain."""
+    from .workflows.study import run_damping_study, tables_to_records
+    try:
+        result, fig = run_damping_study(zeta, duration, rate, channel, dv0, accel_bias, drift)
+    except ValueError as exc:
+        _fail(exc)
+    if out is not None:
+        result["transient"].to_csv(out, index=False)
+    if plot is not None:
+        fig.savefig(plot, dpi=110)
+    if as_json:
+        rec = tables_to_records({k: v for k, v in result.items() if k != "transient"})
+        _emit_json(rec)
+        return
+    console.print(f"peak ratio of successive extrema ({channel} channel, zeta {zeta}):")
+    console.print(result["peaks"].to_string(index=False))
+    console.print(f"steady tilt from a {drift} deg/h drift versus the damping ratio:")
+    console.print(result["steady_tilt"].to_string(index=False))
+
+
 def main() -> None:  # pragma: no cover
     app()
 

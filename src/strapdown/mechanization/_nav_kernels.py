@@ -20,6 +20,18 @@ sec. 5.3 and 5.5; thesis eq. 2.8-2.22), for an attitude update interval
   integral of the velocity parabola through the last three updates;
 - ECI: ``q_ib+ = q_ib ⊗ q(phi)``, ``v_i+ = v_i + mat_ib dv_b + gamma_i(r_mid) T``,
   ``r_i+`` likewise by the velocity parabola (J2 gravitation).
+
+Damped horizontal channels (NED only, thesis 2.5, option ``O_HDAMP``), with
+the external NED horizontal velocity ``v_ref`` and ``dv = v_n - v_ref``:
+
+- feedback around the first integrator (thesis Fig. 2.15):
+  ``v_n+ -= k_v dv_mid T`` (``dv`` at the interval's middle), the
+  velocity-error equation becomes ``dv' = -g beta - k_v dv + b``;
+- forward link around the first integrator (thesis Fig. 2.16): the velocity
+  passed to the platform-rate (transport-rate) channel is the integrator's
+  output plus ``k_f`` times its input, ``v + k_f dv'``; the extra transport
+  rate ``k_f (Delta dv / T_nav) / R`` is applied over the next navigation
+  interval (one interval late, which is negligible against ``w_0 T``).
 """
 import numpy as np
 from numba import njit
@@ -33,14 +45,15 @@ from .._rotation_kernels import quat_mult_t as _qmul
 from ._attitude_kernels import attitude_update_nb, quat_from_y_nb
 
 # --- option indices (int64 array) --------------------------------------------
-O_REP, O_METHOD, O_N, O_ALT_MODE, O_GRAVITY, O_NSUB, O_NAV_EVERY, O_RATES = range(8)
+O_REP, O_METHOD, O_N, O_ALT_MODE, O_GRAVITY, O_NSUB, O_NAV_EVERY, O_RATES, O_HDAMP = range(9)
 REP_ROTVEC = 3
 METHOD_CONING = 10
 ALT_FREE, ALT_FIXED, ALT_DAMPED = 0, 1, 2
 GRAV_SOMIGLIANA, GRAV_J2 = 0, 1
+HDAMP_OFF, HDAMP_FEEDBACK, HDAMP_FORWARD = 0, 1, 2
 
 # --- parameter indices (float64 array) ---------------------------------------
-P_H_REF, P_K1, P_K2 = range(3)
+P_H_REF, P_K1, P_K2, P_KV, P_KF = range(5)  # P_KV [1/s], P_KF [s]: horizontal damping
 
 # --- state indices (float64 array) -------------------------------------------
 S_T = 0
@@ -62,7 +75,11 @@ S_WIN = 73       # w_ie_n[0], w_ie_n[2], w_in_n (3): held over a slow navigation
 S_F_PREV = 78    # last specific-force sample (rate input)
 S_DT_PREV = 81   # length of the previous navigation interval
 S_HEXT_PREV = 82  # external height at the previous update (NaN: none yet)
-STATE_SIZE = S_HEXT_PREV + 1
+# appended for the damped horizontal channels (earlier indices are fixed: other modules use them)
+S_VEXT_PREV = 83  # external VN, VE at the previous update (NaN: none yet)
+S_DVERR_PREV = 85  # VN, VE error against the reference at the previous navigation update
+S_WDAMP = 87     # forward-link correction of the frame rate, north and east components [rad/s]
+STATE_SIZE = S_WDAMP + 2
 
 
 @njit(cache=True, inline="always")
@@ -109,6 +126,16 @@ def _external_height_mid(state, he):
     if he == he and prev == prev:
         return 0.5 * (he + prev)
     return he
+
+
+@njit(cache=True, inline="always")
+def _external_velocity_mid(state, vn_e, ve_e):
+    """External NED horizontal velocity at the interval's middle (as :func:`_external_height_mid`)."""
+    pn, pe = state[S_VEXT_PREV], state[S_VEXT_PREV + 1]
+    state[S_VEXT_PREV], state[S_VEXT_PREV + 1] = vn_e, ve_e
+    if vn_e == vn_e and pn == pn:
+        return 0.5 * (vn_e + pn), 0.5 * (ve_e + pe)
+    return vn_e, ve_e
 
 
 @njit(cache=True)
@@ -221,9 +248,13 @@ def _attitude_general(state, opts, dth, wr, base, n, coeffs, T, w_ref, poly, blo
 
 
 @njit(cache=True)
-def run_ned(state, opts, params, t, dth, dv, wr, h_ext, coeffs, mat_inc, mat_rate,
+def run_ned(state, opts, params, t, dth, dv, wr, h_ext, v_ext, coeffs, mat_inc, mat_rate,
             tab_c, tab_a, tab_b, out):
     """Process ``len(t) // n`` attitude updates in the NED frame.
+
+    ``h_ext`` (per sample) is the external height of the damped vertical
+    channel, ``v_ext`` (per sample, 2 columns VN, VE) the external velocity of
+    the damped horizontal channels; both NaN where none, empty when unused.
 
     Returns the number of rows written, or ``-(k + 1)`` if update ``k``
     failed (Euler-angle singularity).
@@ -238,6 +269,8 @@ def run_ned(state, opts, params, t, dth, dv, wr, h_ext, coeffs, mat_inc, mat_rat
     alt_mode = opts[O_ALT_MODE]
     j2 = opts[O_GRAVITY] == GRAV_J2
     h_ref, k1, k2 = params[P_H_REF], params[P_K1], params[P_K2]
+    hdamp = opts[O_HDAMP]
+    kv, kf = params[P_KV], params[P_KF]
     for k in range(n_up):
         base = k * n
         te = t[base + n - 1]
@@ -280,10 +313,16 @@ def run_ned(state, opts, params, t, dth, dv, wr, h_ext, coeffs, mat_inc, mat_rat
         state[S_ACC_T] += T
         state[S_ACC_COUNT] += 1.0
         # attitude
+        wa0, wa1 = win0, win1
+        if hdamp == HDAMP_FORWARD:
+            # forward link: the platform (frame) rate sees v + k_f dv' (thesis Fig. 2.16);
+            # Coriolis and the frame-rotation term of the velocity keep the plain rate
+            wa0 += state[S_WDAMP]
+            wa1 += state[S_WDAMP + 1]
         if fast:
-            _rotvec_attitude(state, phi0, phi1, phi2, z0, z1, z2)
+            _rotvec_attitude(state, phi0, phi1, phi2, wa0 * T, wa1 * T, z2)
         else:
-            w_ref[0], w_ref[1], w_ref[2] = win0, win1, win2
+            w_ref[0], w_ref[1], w_ref[2] = wa0, wa1, win2
             if not _attitude_general(state, opts, dth, wr, base, n, coeffs, T, w_ref, poly,
                                      block, mat_inc, mat_rate, tab_c, tab_a, tab_b):
                 return -(k + 1)
@@ -324,6 +363,29 @@ def run_ned(state, opts, params, t, dth, dv, wr, h_ext, coeffs, mat_inc, mat_rat
                     dh = alt_m - he
                     alt_new -= k1 * dh * Tn
                     vd_new += k2 * dh * Tn
+            if hdamp != HDAMP_OFF:
+                vr_n, vr_e = _external_velocity_mid(state, v_ext[base + n - 1, 0],
+                                                    v_ext[base + n - 1, 1])
+                if vr_n == vr_n:  # not NaN: a reference velocity is available
+                    if hdamp == HDAMP_FEEDBACK:
+                        # error at the interval's middle, where the tilt-driven
+                        # acceleration is taken: steady state exactly as the closed form
+                        vn_new -= kv * (vn_m - vr_n) * Tn
+                        ve_new -= kv * (ve_m - vr_e) * Tn
+                    else:
+                        en = vn_new - v_ext[base + n - 1, 0]
+                        ee = ve_new - v_ext[base + n - 1, 1]
+                        pn = state[S_DVERR_PREV]
+                        if pn == pn:
+                            # transport rate of v + k_f dv': east comp. -dvN/R_M, north +dvE/R_N
+                            state[S_WDAMP] = kf * (ee - state[S_DVERR_PREV + 1]) / Tn / (
+                                r_n + alt_m)
+                            state[S_WDAMP + 1] = -kf * (en - pn) / Tn / (r_m + alt_m)
+                        state[S_DVERR_PREV], state[S_DVERR_PREV + 1] = en, ee
+                elif hdamp == HDAMP_FORWARD:
+                    # reference lost: stop the forward link and restart it on the next sample
+                    state[S_WDAMP] = state[S_WDAMP + 1] = 0.0
+                    state[S_DVERR_PREV] = np.nan
             alt_mid = 0.5 * (alt + alt_new)
             lat_new = lat + (w1 * vn_new + w0 * vn + wm * state[S_VEL_PREV]) / (r_m + alt_mid)
             lat_mid = 0.5 * (lat + lat_new)
@@ -418,11 +480,12 @@ def ned_to_eci_nb(lat, lon, alt, vn, ve, vd, t_rel):
 
 
 @njit(cache=True)
-def run_eci(state, opts, params, t, dth, dv, wr, h_ext, coeffs, mat_inc, mat_rate,
+def run_eci(state, opts, params, t, dth, dv, wr, h_ext, v_ext, coeffs, mat_inc, mat_rate,
             tab_c, tab_a, tab_b, out):
     """Process ``len(t) // n`` attitude updates in the ECI frame (see :func:`run_ned`).
 
-    Velocity and position are updated at every attitude update.
+    Velocity and position are updated at every attitude update. ``v_ext`` is
+    not used (horizontal damping is a NED-frame option).
     """
     n = opts[O_N]
     n_up = t.shape[0] // n

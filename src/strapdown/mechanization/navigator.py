@@ -30,17 +30,20 @@ from .attitude import REPRESENTATIONS
 from .coning import coning_coefficients
 from .integrators import get_method, rate_poly_matrix_increments, rate_poly_matrix_rates
 
-__all__ = ["NavigatorConfig", "Navigator", "navigate", "TRAJECTORY_COLUMNS", "PVA_COLUMNS"]
+__all__ = ["NavigatorConfig", "Navigator", "navigate", "resample_reference",
+           "TRAJECTORY_COLUMNS", "PVA_COLUMNS"]
 
 PVA_COLUMNS = ["lat", "lon", "alt", "VN", "VE", "VD", "roll", "pitch", "heading"]
 TRAJECTORY_COLUMNS = PVA_COLUMNS + ["q_w", "q_x", "q_y", "q_z"]
 
 _ALTITUDE_MODES = {"free": nk.ALT_FREE, "fixed": nk.ALT_FIXED, "damped": nk.ALT_DAMPED}
 _GRAVITY = {"somigliana": nk.GRAV_SOMIGLIANA, "j2": nk.GRAV_J2}
+_HDAMP = {"off": nk.HDAMP_OFF, "feedback": nk.HDAMP_FEEDBACK, "forward": nk.HDAMP_FORWARD}
 _FRAMES = ("ned", "eci")
 _OUT_COLS = 14
 _EMPTY = np.empty(0)
 _EMPTY3 = np.empty((0, 3))
+_EMPTY2 = np.empty((0, 2))
 
 
 def _choice(name: str, value: str, choices) -> str:
@@ -89,6 +92,38 @@ class NavigatorConfig:
         Period [s] of the damped vertical loop (damping ratio 0.707).
     altitude_ref
         Height for ``altitude="fixed"`` [m]; default the initial height.
+    horizontal_damping
+        Damping of the Schuler oscillations of the horizontal channels by an
+        external NED horizontal velocity ``v_ref`` (thesis 2.5; NED frame only;
+        the reference is passed as ``v_ext`` to :meth:`Navigator.process_arrays`
+        or :func:`navigate`):
+
+        - ``"off"`` (default): the undamped, free-running Schuler loop;
+        - ``"feedback"``: negative feedback of ``dv = v_n - v_ref`` around the
+          first integrator (thesis Fig. 2.15), ``v_n' = ... - k_v dv``. The
+          single-channel error equations ``dv' = -g beta - k_v dv + b``,
+          ``beta' = dv / R + eps`` give ``s^2 + k_v s + w_0^2``: damping ratio
+          ``zeta = k_v / (2 w_0)``, natural frequency ``w_0 = sqrt(g/R)``
+          unchanged; a constant gyro drift leaves the steady tilt
+          ``beta_ss = k_v eps / w_0^2`` (thesis eq. 2.50);
+        - ``"forward"``: forward link around the first integrator (thesis
+          Fig. 2.16): the velocity fed to the platform-rate channel is
+          ``v + k_f dv'``, so that ``beta' = (dv + k_f dv') / R + eps`` and
+          ``beta'' + k_f w_0^2 beta' + w_0^2 beta = eps'`` (thesis eq. 2.54):
+          ``zeta = k_f w_0 / 2``; no steady tilt from a constant drift, only
+          from a drift ramp, ``beta_ss = eps' / w_0^2``.
+
+        References: Titterton & Weston, *Strapdown Inertial Navigation
+        Technology*, 2nd ed., sec. 10.2 (damped Schuler loop); Britting,
+        *Inertial Navigation Systems Analysis*, ch. 8; Savage, *Strapdown
+        Analytics*, sec. 14. The closed forms: :mod:`strapdown.analysis.damping`.
+    horizontal_damping_ratio
+        Damping ratio ``zeta`` >= 0 of the damped horizontal loop; the gain is
+        ``k_v = 2 zeta w_0`` [1/s] (feedback) or ``k_f = 2 zeta / w_0`` [s]
+        (forward), ``w_0`` the Schuler frequency at the initial position.
+    horizontal_damping_gain
+        The gain itself (``k_v`` [1/s] or ``k_f`` [s], >= 0), instead of
+        ``horizontal_damping_ratio``.
     """
 
     attitude: str = "rotvec"
@@ -101,6 +136,9 @@ class NavigatorConfig:
     nav_every: int = 1
     damping_period: float = 100.0
     altitude_ref: float | None = None
+    horizontal_damping: str = "off"
+    horizontal_damping_ratio: float = 0.5
+    horizontal_damping_gain: float | None = None
 
     def __post_init__(self) -> None:
         _choice("attitude", self.attitude, tuple(REPRESENTATIONS))
@@ -121,6 +159,17 @@ class NavigatorConfig:
             raise ValueError("nav_every > 1 is supported in the NED frame only")
         if not self.damping_period > 0:
             raise ValueError("damping_period must be > 0 s")
+        _choice("horizontal_damping", self.horizontal_damping, tuple(_HDAMP))
+        if not (np.isfinite(self.horizontal_damping_ratio) and self.horizontal_damping_ratio >= 0):
+            raise ValueError("horizontal_damping_ratio must be finite and >= 0, got "
+                             f"{self.horizontal_damping_ratio!r}")
+        if self.horizontal_damping_gain is not None and not (
+                np.isfinite(self.horizontal_damping_gain) and self.horizontal_damping_gain >= 0):
+            raise ValueError("horizontal_damping_gain must be finite and >= 0, got "
+                             f"{self.horizontal_damping_gain!r}")
+        if self.horizontal_damping != "off" and self.nav_frame != "ned":
+            raise ValueError("horizontal_damping is supported in the NED frame only "
+                             "(nav_frame='ned')")
 
     @classmethod
     def from_mapping(cls, mapping: dict[str, Any], source: str | None = None) -> NavigatorConfig:
@@ -172,14 +221,16 @@ class Navigator:
         method = get_method(cfg.integrator)
         self._opts = np.array([REPRESENTATIONS[cfg.attitude], method.id, n,
                                _ALTITUDE_MODES[cfg.altitude], _GRAVITY[cfg.gravity],
-                               cfg.n_sub, cfg.nav_every, int(self.kind == "rates")],
+                               cfg.n_sub, cfg.nav_every, int(self.kind == "rates"),
+                               _HDAMP[cfg.horizontal_damping]],
                               dtype=np.int64)
         w_v = 2 * np.pi / cfg.damping_period
         h_ref = self._pva0[2] if cfg.altitude_ref is None else float(cfg.altitude_ref)
         # damped vertical loop: s^2 + 2 zeta w_v s + w_v^2 once the gravity gradient 2 g/R
         # of the free channel is cancelled
         w_s = earth.schuler_frequency(np.radians(self._pva0[0]), self._pva0[2])
-        self._params = np.array([h_ref, 2 * 0.707 * w_v, w_v ** 2 + 2 * w_s ** 2])
+        k_v, k_f = self.horizontal_gains()
+        self._params = np.array([h_ref, 2 * 0.707 * w_v, w_v ** 2 + 2 * w_s ** 2, k_v, k_f])
         # one trailing zero keeps the array non-empty for n = 1 (no coning term)
         self._coeffs = np.ascontiguousarray(np.r_[coning_coefficients(n), 0.0], dtype=float)
         self._mat_inc = np.ascontiguousarray(rate_poly_matrix_increments(n, 1.0), dtype=float)
@@ -191,6 +242,25 @@ class Navigator:
         self._kernel = nk.run_ned if cfg.nav_frame == "ned" else nk.run_eci
         self._state: np.ndarray | None = None
         self._buf = np.empty((0, 8))  # samples (t, gyro, accel, h_ext) short of an update
+        self._vbuf = np.empty((0, 2))  # their external velocity (horizontal damping)
+
+    def horizontal_gains(self) -> tuple[float, float]:
+        """Gains ``(k_v [1/s], k_f [s])`` of the damped horizontal channels (zero when off).
+
+        From ``horizontal_damping_gain``, else from the damping ratio ``zeta``:
+        ``k_v = 2 zeta w_0`` (feedback), ``k_f = 2 zeta / w_0`` (forward), with
+        ``w_0`` the Schuler frequency at the initial latitude and height.
+        """
+        cfg = self.config
+        if cfg.horizontal_damping == "off":
+            return 0.0, 0.0
+        w_0 = earth.schuler_frequency(np.radians(self._pva0[0]), self._pva0[2])
+        zeta = float(cfg.horizontal_damping_ratio)
+        if cfg.horizontal_damping == "feedback":
+            k = 2 * zeta * w_0 if cfg.horizontal_damping_gain is None else cfg.horizontal_damping_gain
+            return float(k), 0.0
+        k = 2 * zeta / w_0 if cfg.horizontal_damping_gain is None else cfg.horizontal_damping_gain
+        return 0.0, float(k)
 
     # -- state ----------------------------------------------------------------
     def _init_state(self, t0: float, w0: np.ndarray | None, f0: np.ndarray | None
@@ -201,6 +271,8 @@ class Navigator:
         s[nk.S_T] = t0
         s[nk.S_T0] = t0
         s[nk.S_HEXT_PREV] = np.nan
+        s[nk.S_VEXT_PREV:nk.S_VEXT_PREV + 2] = np.nan
+        s[nk.S_DVERR_PREV:nk.S_DVERR_PREV + 2] = np.nan
         q_nb = rot.quat_from_rph(r, p, h)
         if self.config.nav_frame == "ned":
             s[nk.S_POS:nk.S_POS + 3] = lat, lon, alt
@@ -224,12 +296,16 @@ class Navigator:
     def get_state(self) -> dict[str, Any]:
         """A copy of the full state (for checkpoints)."""
         return {"state": None if self._state is None else self._state.copy(),
-                "buffer": self._buf.copy()}
+                "buffer": self._buf.copy(), "v_buffer": self._vbuf.copy()}
 
     def set_state(self, saved: dict[str, Any]) -> None:
         """Restore a state saved by :meth:`get_state` of a navigator with the same config."""
         self._state = None if saved["state"] is None else np.array(saved["state"], dtype=float)
         self._buf = np.array(saved["buffer"], dtype=float).reshape(-1, 8)
+        # checkpoints from before horizontal damping have no velocity buffer
+        vbuf = saved.get("v_buffer")
+        self._vbuf = (np.full((len(self._buf), 2), np.nan) if vbuf is None
+                      else np.array(vbuf, dtype=float).reshape(-1, 2))
 
     @property
     def time(self) -> float | None:
@@ -238,14 +314,19 @@ class Navigator:
 
     # -- processing -------------------------------------------------------------
     def process_arrays(self, t: ArrayLike, gyro: ArrayLike, accel: ArrayLike,
-                       h_ext: ArrayLike | None = None) -> np.ndarray:
+                       h_ext: ArrayLike | None = None, v_ext: ArrayLike | None = None
+                       ) -> np.ndarray:
         """Process a chunk of samples; return raw output rows.
 
         Rows are ``t, lat, lon [rad], alt, VN, VE, VD, q_w, q_x, q_y, q_z,
         roll, pitch, heading [rad]`` (``q_nb``), one per completed attitude
         update. ``gyro``/``accel`` are increments or rates as ``kind`` says,
         shape (m, 3), body axes FRD. ``h_ext`` (m,) is the external height
-        for ``altitude="damped"`` (NaN where none).
+        for ``altitude="damped"`` (NaN where none). ``v_ext`` (m, 2) is the
+        external NED horizontal velocity ``VN, VE`` [m/s] for
+        ``horizontal_damping`` (a row of NaN where none: that navigation
+        interval is not corrected); a reference at a lower rate is brought to
+        the sample times by :func:`resample_reference`.
         """
         t = np.ascontiguousarray(t, dtype=float).reshape(-1)
         gyro = np.ascontiguousarray(gyro, dtype=float).reshape(-1, 3)
@@ -257,6 +338,12 @@ class Navigator:
             raise ValueError("altitude='damped' needs an external height h_ext")
         h = (np.ascontiguousarray(np.broadcast_to(np.asarray(h_ext, dtype=float), t.shape))
              if damped else None)
+        hdamp = self.config.horizontal_damping != "off"
+        if hdamp and v_ext is None:
+            raise ValueError(f"horizontal_damping={self.config.horizontal_damping!r} needs an "
+                             "external NED velocity reference v_ext (VN, VE per sample)")
+        v = (np.ascontiguousarray(np.broadcast_to(np.asarray(v_ext, dtype=float),
+                                                  (len(t), 2))) if hdamp else None)
         if self._state is None:
             if len(t) == 0:
                 return np.empty((0, _OUT_COLS))
@@ -265,8 +352,11 @@ class Navigator:
                                            accel[0] if rates else None)
             if h is not None:
                 self._state[nk.S_HEXT_PREV] = h[0]
+            if v is not None:
+                self._state[nk.S_VEXT_PREV:nk.S_VEXT_PREV + 2] = v[0]
             t, gyro, accel = t[1:], gyro[1:], accel[1:]
             h = None if h is None else h[1:]
+            v = None if v is None else v[1:]
         n = self._n
         parts = []
         if len(self._buf):
@@ -274,28 +364,36 @@ class Navigator:
             need = n - len(self._buf)
             head = np.column_stack([t[:need], gyro[:need], accel[:need],
                                     h[:need] if damped else np.full(min(need, len(t)), np.nan)])
+            vhead = v[:need] if hdamp else np.full((min(need, len(t)), 2), np.nan)
             if len(t) < need:
                 self._buf = np.vstack([self._buf, head])
+                self._vbuf = np.vstack([self._vbuf, vhead])
                 return np.empty((0, _OUT_COLS))
             b = np.vstack([self._buf, head])
+            vb = np.vstack([self._vbuf, vhead])
             self._buf = np.empty((0, 8))
+            self._vbuf = np.empty((0, 2))
             parts.append(self._run(np.ascontiguousarray(b[:, 0]), np.ascontiguousarray(b[:, 1:4]),
                                    np.ascontiguousarray(b[:, 4:7]),
-                                   np.ascontiguousarray(b[:, 7]) if damped else None))
+                                   np.ascontiguousarray(b[:, 7]) if damped else None,
+                                   np.ascontiguousarray(vb) if hdamp else None))
             t, gyro, accel = t[need:], gyro[need:], accel[need:]
             h = None if h is None else h[need:]
+            v = None if v is None else v[need:]
         m = (len(t) // n) * n
         if m:
-            parts.append(self._run(t[:m], gyro[:m], accel[:m], None if h is None else h[:m]))
+            parts.append(self._run(t[:m], gyro[:m], accel[:m], None if h is None else h[:m],
+                                   None if v is None else v[:m]))
         if m < len(t):
             self._buf = np.column_stack([t[m:], gyro[m:], accel[m:],
                                          h[m:] if damped else np.full(len(t) - m, np.nan)])
+            self._vbuf = v[m:].copy() if hdamp else np.full((len(t) - m, 2), np.nan)
         if not parts:
             return np.empty((0, _OUT_COLS))
         return parts[0] if len(parts) == 1 else np.vstack(parts)
 
-    def _run(self, tt: np.ndarray, g: np.ndarray, a: np.ndarray, h: np.ndarray | None
-             ) -> np.ndarray:
+    def _run(self, tt: np.ndarray, g: np.ndarray, a: np.ndarray, h: np.ndarray | None,
+             v: np.ndarray | None = None) -> np.ndarray:
         """Run the kernel over whole attitude updates (contiguous arrays)."""
         n = self._n
         prev_t = self._state[nk.S_T]
@@ -310,7 +408,8 @@ class Navigator:
             wr = _EMPTY3
         out = np.empty((len(tt) // n, _OUT_COLS))
         status = self._kernel(self._state, self._opts, self._params, tt, g, a, wr,
-                              _EMPTY if h is None else h, self._coeffs, self._mat_inc,
+                              _EMPTY if h is None else h, _EMPTY2 if v is None else v,
+                              self._coeffs, self._mat_inc,
                               self._mat_rate, *self._tab, out)
         if status < 0:
             k = -status - 1
@@ -336,10 +435,60 @@ class Navigator:
             out.append(np.ascontiguousarray(inc.reshape(-1, 3)))
         return out
 
-    def process(self, imu: pd.DataFrame, h_ext: ArrayLike | None = None) -> pd.DataFrame:
-        """Process a chunk given as a DataFrame (increment or rate columns, index or column t)."""
+    def process(self, imu: pd.DataFrame, h_ext: ArrayLike | None = None,
+                v_ext: ArrayLike | pd.DataFrame | None = None) -> pd.DataFrame:
+        """Process a chunk given as a DataFrame (increment or rate columns, index or column t).
+
+        ``v_ext`` is an (m, 2) array of ``VN, VE`` per sample, or a DataFrame
+        with columns ``VN, VE`` on its own time index (``t`` column or index),
+        which is interpolated linearly to the sample times (see
+        :func:`resample_reference`).
+        """
         t, g, a = _imu_arrays(imu, self.kind)
-        return trajectory_frame(self.process_arrays(t, g, a, h_ext))
+        if isinstance(v_ext, pd.DataFrame):
+            t_ref = (v_ext["t"].to_numpy(float) if "t" in v_ext.columns
+                     else v_ext.index.to_numpy(float))
+            v_ext = resample_reference(t, t_ref, v_ext[["VN", "VE"]].to_numpy(float))
+        return trajectory_frame(self.process_arrays(t, g, a, h_ext, v_ext))
+
+
+def resample_reference(t: ArrayLike, t_ref: ArrayLike, v_ref: ArrayLike,
+                       method: str = "linear") -> np.ndarray:
+    """An external velocity reference at the IMU sample times.
+
+    Parameters
+    ----------
+    t
+        IMU sample times (m,).
+    t_ref, v_ref
+        Reference times (k,), increasing, and values (k, 2) (``VN, VE``), e.g.
+        GNSS or Doppler velocity at 1-10 Hz.
+    method
+        ``"linear"`` (interpolation between reference samples) or ``"hold"``
+        (the last reference sample, zero-order hold).
+
+    Returns
+    -------
+    ndarray (m, 2)
+        NaN before the first reference sample (and, for ``"linear"``, after the
+        last one), where the damped loop then runs open.
+    """
+    _choice("method", method, ("linear", "hold"))
+    t = np.asarray(t, dtype=float).reshape(-1)
+    t_ref = np.asarray(t_ref, dtype=float).reshape(-1)
+    v_ref = np.asarray(v_ref, dtype=float).reshape(len(t_ref), -1)
+    if len(t_ref) == 0:
+        return np.full((len(t), v_ref.shape[1]), np.nan)
+    if np.any(np.diff(t_ref) <= 0):
+        raise ValueError("reference times t_ref must increase strictly")
+    if method == "linear":
+        out = np.column_stack([np.interp(t, t_ref, v_ref[:, c], left=np.nan, right=np.nan)
+                               for c in range(v_ref.shape[1])])
+    else:
+        k = np.searchsorted(t_ref, t, side="right") - 1
+        out = v_ref[np.clip(k, 0, None)].astype(float)
+        out[k < 0] = np.nan
+    return out
 
 
 def _rate_integration_matrix(n: int) -> np.ndarray:
@@ -401,16 +550,19 @@ def _heading_360(h: np.ndarray) -> np.ndarray:
 
 
 def navigate(imu: pd.DataFrame, pva: ArrayLike | dict, config: NavigatorConfig | None = None,
-             kind: str | None = None, h_ext: ArrayLike | None = None) -> pd.DataFrame:
+             kind: str | None = None, h_ext: ArrayLike | None = None,
+             v_ext: ArrayLike | pd.DataFrame | None = None) -> pd.DataFrame:
     """Integrate a whole IMU record; the trajectory at every attitude update.
 
     ``kind`` is inferred from the columns when omitted. The first row is the
-    initial time (and state ``pva``); it is included in the output.
+    initial time (and state ``pva``); it is included in the output. ``h_ext``
+    and ``v_ext`` are the external height and horizontal velocity of the
+    damped channels (see :meth:`Navigator.process`).
     """
     if kind is None:
         kind = "increments" if "dtheta_x" in imu.columns else "rates"
     nav = Navigator(pva, config, kind)
-    traj = nav.process(imu, h_ext=h_ext)
+    traj = nav.process(imu, h_ext=h_ext, v_ext=v_ext)
     t0 = imu["t"].iloc[0] if "t" in imu.columns else imu.index[0]
     first = initial_row(pva, t0)
     return pd.concat([first, traj])

@@ -8,7 +8,7 @@ from matplotlib.figure import Figure
 
 from ..analysis.integration_errors import integration_errors, plot_integration_errors
 
-__all__ = ["FIG_2_11_METHODS", "run_integration_study"]
+__all__ = ["FIG_2_11_METHODS", "run_integration_study", "run_damping_study"]
 
 FIG_2_11_METHODS = ("euler", "modified-euler", "midpoint", "kutta3", "heun3", "rk4", "rk38",
                     "pc2", "abm3", "abm4")
@@ -56,3 +56,53 @@ def tables_to_records(result: dict[str, Any]) -> dict[str, Any]:
     """JSON-ready copy of :func:`run_integration_study`'s result."""
     return {k: (v.to_dict(orient="records") if isinstance(v, pd.DataFrame) else v)
             for k, v in result.items()}
+
+
+def run_damping_study(zeta: float = 0.3, duration: float = 4 * 3600.0, rate: float = 5.0,
+                      channel: str = "east", dv0: float = 1.0, accel_bias: float = 0.0,
+                      gyro_drift_deg_h: float = 0.01,
+                      zetas: Sequence[float] = (0.1, 0.2, 0.3, 0.5, 0.7, 1.0)
+                      ) -> tuple[dict[str, Any], Figure]:
+    """Schuler damping (thesis 2.5, Fig. 2.15, 2.16): transients and steady error vs gain.
+
+    Runs the navigator (stationary, equator) undamped, with feedback and with
+    the forward link around the first integrator on an initial velocity error
+    ``dv0`` [m/s] and accelerometer bias, and tabulates the steady tilt from
+    a constant gyro drift ``gyro_drift_deg_h`` versus the damping ratio
+    (closed form, :func:`strapdown.analysis.damping.steady_tilt_table`).
+
+    Returns
+    -------
+    result, figure
+        ``result``: ``transient`` (tidy table of navigator and closed-form
+        errors), ``peaks`` (measured vs predicted peak ratio per mode),
+        ``steady_tilt`` (table vs ``zeta``).
+    """
+    import numpy as np
+
+    from ..analysis.damping import extrema, plot_damping, simulate_damping, steady_tilt_table
+    sim = simulate_damping(zeta=zeta, duration=duration, rate=rate, channel=channel, dv0=dv0,
+                           accel_bias=accel_bias)
+    peaks = []
+    for mode, loop in sim["loops"].items():
+        tt, xx = extrema(sim["errors"].index.to_numpy(), sim["errors"][f"dv_{mode}"].to_numpy())
+        measured = float(np.mean(np.abs(xx[1:] / xx[:-1]))) if len(xx) > 1 else float("nan")
+        predicted = loop.peak_ratio() if loop.sigma > 0 else 1.0
+        peaks.append({"mode": mode, "zeta": loop.zeta, "measured_peak_ratio": measured,
+                      "predicted_peak_ratio": predicted})
+    eps = np.radians(gyro_drift_deg_h) / 3600
+    table = steady_tilt_table(zetas, eps, sim["w0"], sim["g"])
+    transient = sim["errors"].add_prefix("nav_").join(sim["theory"].add_prefix("theory_"))
+    fig = Figure(figsize=(12.0, 8.0))
+    axes = fig.subplots(3, 1)
+    plot_damping(sim, ax_pair=axes[:2])
+    axes[2].plot(table["zeta"], table["feedback_arcsec"], "o-", label="feedback (Fig. 2.15)")
+    axes[2].plot(table["zeta"], table["forward_arcsec"], "s-", label="forward link (Fig. 2.16)")
+    axes[2].set_xlabel("damping ratio ζ")
+    axes[2].set_ylabel(f"steady tilt [arcsec], drift {gyro_drift_deg_h} °/h")
+    axes[2].grid(True, alpha=0.3)
+    axes[2].legend(fontsize=8)
+    fig.tight_layout()
+    result = {"channel": channel, "zeta": zeta, "transient": transient.reset_index(),
+              "peaks": pd.DataFrame(peaks), "steady_tilt": table}
+    return result, fig

@@ -1,0 +1,127 @@
+"""Transfer alignment of a MEMS INS from a base INS on a simulated manoeuvring car."""
+import math
+
+import numpy as np
+import pytest
+
+from strapdown import rotation as rot
+from strapdown.alignment.transfer import TransferConfig, offset_imu_increments, transfer_align
+from strapdown.imu import ImuModel, TriadErrors
+from strapdown.motion.profile import Accelerate, Cruise, Profile, Start, Turn
+
+D = math.radians
+RATE = 100.0
+# STIM300-class MEMS (turn-on gyro bias 5 deg/h, ARW 0.15 deg/sqrt(h); accel 0.75 mg)
+GYRO = dict(bias_turn_on=D(5.0) / 3600, white_noise=D(0.15) / 60, random_walk=D(0.5) / 3600 / 30)
+ACC = dict(bias_turn_on=7.5e-4 * 9.80665, white_noise=0.07 / 60, random_walk=5e-4 / 30)
+MOUNT = np.radians([0.5, -1.0, 2.0])          # true MEMS mounting relative to the base axes
+LEVER = np.array([1.5, -0.6, -0.4])           # true MEMS position in base axes [m]
+SIG_MOUNT = D(3.0)
+CFG = TransferConfig(lever_arm=LEVER + [0.2, -0.2, 0.1], sigma_lever_arm=0.3,
+                     mounting=(0.0, 0.0, 0.0), sigma_mounting=SIG_MOUNT,
+                     sigma_gyro_bias=D(10.0) / 3600, sigma_accel_bias=2e-2,
+                     sigma_base_vel=0.01, sigma_base_pos=0.05,
+                     arw=GYRO["white_noise"], vrw=ACC["white_noise"],
+                     gyro_bias_instability=GYRO["random_walk"],
+                     accel_bias_instability=ACC["random_walk"])
+MANOEUVRE = [Cruise(duration=10.0), Turn(angle=D(90), radius=60.0),
+             Accelerate(speed=18.0, duration=8.0), Turn(angle=D(-120), radius=50.0),
+             Accelerate(speed=8.0, duration=8.0), Turn(angle=D(90), radius=40.0),
+             Cruise(duration=10.0)]
+STRAIGHT = [Cruise(duration=60.0)]
+
+
+def simulate(segments, seed):
+    """Base = the truth at the base point (plus small white velocity / attitude noise);
+    MEMS = increments of the point LEVER, axes rotated by MOUNT, with sensor errors."""
+    prof = Profile(Start.from_deg(45.0, 7.0, 300.0, 10.0, 30.0), segments, vehicle="car")
+    t = prof.t_start + np.arange(int(prof.duration * RATE)) / RATE
+    inc = prof.imu_increments(t)
+    tm = np.r_[t[0], 0.5 * (t[1:] + t[:-1])]
+    gm, am = offset_imu_increments(t, inc[["dtheta_x", "dtheta_y", "dtheta_z"]].to_numpy(),
+                                   inc[["dv_x", "dv_y", "dv_z"]].to_numpy(), prof.w_ib_b(t),
+                                   prof.w_ib_b(tm), LEVER, MOUNT)
+    rng = np.random.default_rng(seed)
+    g, a = ImuModel(TriadErrors(**GYRO), TriadErrors(**ACC), RATE).apply(t, gm, am, rng=rng)
+    base = prof.trajectory(t)
+    base[["VN", "VE", "VD"]] += 0.005 * rng.standard_normal((len(t), 3))
+    q = base[["q_w", "q_x", "q_y", "q_z"]].to_numpy()
+    dq = rot.quat_from_rotvec(D(0.003) * rng.standard_normal((len(t), 3)))
+    base[["q_w", "q_x", "q_y", "q_z"]] = rot.quat_mult(dq, q)
+    return prof, (t, g, a), base
+
+
+def mems_attitude_error(prof, res):
+    """phi (n, 3) of the MEMS attitude against the truth C_nm = C_nb C_bm."""
+    ep = res.epochs
+    tr = prof.trajectory(ep.index.to_numpy())
+    c_nm = rot.mat_from_quat(tr[["q_w", "q_x", "q_y", "q_z"]].to_numpy()) @ rot.mat_from_rph(*MOUNT)
+    qe = ep[["q_w", "q_x", "q_y", "q_z"]].to_numpy()
+    dq = rot.quat_mult(qe, rot.quat_conj(rot.quat_from_mat(c_nm)))
+    return -rot.rotvec_from_quat(rot.quat_normalize(dq))
+
+
+@pytest.fixture(scope="module")
+def manoeuvre():
+    prof, imu, base = simulate(MANOEUVRE, 1)
+    return prof, transfer_align(imu, base, CFG)
+
+
+def test_offset_increments_reduce_to_rotation_without_lever_arm():
+    w = np.array([[0.0, 0.0, 0.1]] * 3)
+    dth, dv = offset_imu_increments(np.arange(3.0), w, np.ones((3, 3)), w, w, np.zeros(3),
+                                    (0.0, 0.0, D(90)))
+    # yaw +90 deg: MEMS x = base y; a base vector (1, 1, 1) is (1, -1, 1) in MEMS axes
+    assert np.allclose(dv[1], [1.0, -1.0, 1.0])
+    # centripetal term at a lever arm: w x (w x l) = -0.01 * l for w = 0.1 z, l along x
+    _, dv2 = offset_imu_increments(np.arange(3.0), w, np.zeros((3, 3)), w, w, [2.0, 0, 0])
+    assert np.allclose(dv2[1], [-0.02, 0.0, 0.0])
+
+
+def test_mounting_and_attitude_recovered_after_manoeuvre(manoeuvre):
+    prof, res = manoeuvre
+    err_mount = res.mounting - MOUNT
+    assert np.all(np.abs(err_mount) < 3 * res.sigma_mounting), (np.degrees(err_mount),
+                                                                np.degrees(res.sigma_mounting))
+    # the mounting is really estimated: σ well below the initial 3 deg on all axes
+    assert np.all(res.sigma_mounting < 0.05 * SIG_MOUNT), np.degrees(res.sigma_mounting)
+    assert np.degrees(res.sigma_mounting[2]) < 0.1
+    # the MEMS attitude error after the manoeuvre within its predicted 3σ, and small
+    phi = mems_attitude_error(prof, res)
+    sig = res.epochs[["sigma_att_n", "sigma_att_e", "sigma_att_d"]].to_numpy()
+    late = res.epochs.index.to_numpy() > 40.0
+    assert np.all(np.abs(phi[-1]) < 3 * sig[-1]), (np.degrees(phi[-1]), np.degrees(sig[-1]))
+    assert np.mean(np.abs(phi[late]) < 3 * sig[late]) > 0.95
+    assert np.all(np.degrees(sig[-1]) < 0.1)
+    # before the first turn the heading is not yet known (σ still about the initial value)
+    early = res.epochs.index.to_numpy() < 9.0
+    assert np.all(sig[early, 2] > 0.8 * SIG_MOUNT)
+    # lever arm: horizontal components recovered (the vertical one needs roll/pitch motion)
+    assert np.all(np.abs(res.lever_arm - LEVER) < 3 * res.sigma_lever_arm)
+    assert np.all(res.sigma_lever_arm[:2] < 0.05)
+    assert res.info["rejected"] == 0
+
+
+def test_yaw_mounting_unobservable_without_manoeuvre():
+    prof, imu, base = simulate(STRAIGHT, 2)
+    res = transfer_align(imu, base, CFG)
+    # tilt mounting is observed through f_n x phi (gravity), the yaw mounting is not
+    assert np.all(res.sigma_mounting[:2] < 0.1 * SIG_MOUNT)
+    assert res.sigma_mounting[2] > 0.8 * SIG_MOUNT, np.degrees(res.sigma_mounting)
+    assert np.all(np.abs(res.mounting - MOUNT) < 3 * res.sigma_mounting)
+
+
+def test_attitude_matching(manoeuvre):
+    """Velocity + attitude matching: consistent too, and at least as accurate in yaw."""
+    prof, res_v = manoeuvre
+    _, imu, base = simulate(MANOEUVRE, 1)
+    cfg = TransferConfig(**{**CFG.__dict__, "match": ("position", "velocity", "attitude"),
+                            "sigma_base_att": D(0.01)})
+    res = transfer_align(imu, base, cfg)
+    assert np.all(np.abs(res.mounting - MOUNT) < 3 * res.sigma_mounting)
+    assert res.sigma_mounting[2] <= 1.05 * res_v.sigma_mounting[2]
+
+
+def test_bad_match_option():
+    with pytest.raises(ValueError):
+        TransferConfig(match=("attitude",))
