@@ -316,6 +316,65 @@ def allan(
             console.print(f"{sensor} {axis}: {text}")
 
 
+class AlignMethod(str, Enum):
+    analytic = "analytic"
+    fine = "fine"
+    two_position = "two-position"
+
+
+@app.command()
+def align(
+    imu: Path = typer.Option(..., "--imu", help="Stationary IMU record: CSV (rates or increments) "
+                             "or a PSINS .imu text log."),
+    lat: float = typer.Option(..., "--lat", help="Latitude of the site (deg)."),
+    lon: float = typer.Option(0.0, "--lon", help="Longitude (deg; only copied to the --init line)."),
+    alt: float = typer.Option(0.0, "--alt", help="Ellipsoidal height (m)."),
+    method: AlignMethod = typer.Option(AlignMethod.analytic, "--method",
+                                       help="analytic (levelling + gyrocompassing, thesis eq. "
+                                       "2.32-2.37) | fine (Kalman filter, zero velocity and "
+                                       "displacement) | two-position (fine, IMU turned ~180 deg "
+                                       "about the vertical mid-way)."),
+    duration: Optional[float] = typer.Option(None, "--duration", help="Length of the interval to use (s; default: all)."),
+    start: Optional[float] = typer.Option(None, "--start", help="Start time of the interval (s; default: first sample)."),
+    heading_accuracy: Optional[float] = typer.Option(
+        None, "--heading-accuracy", help="Required 1-sigma heading (deg): analytic -> error if the "
+        "interval is too short; fine -> report the time to reach it."),
+    gyro_bias_sigma: Optional[float] = typer.Option(
+        None, "--gyro-bias-sigma", help="Prior 1-sigma gyro bias (deg/h) of the fine filter "
+        "(default 0.1 Earth rate = 1.5 deg/h); it sets the one-position heading floor."),
+    accel_bias_sigma: Optional[float] = typer.Option(
+        None, "--accel-bias-sigma", help="Prior 1-sigma accelerometer bias (mg) of the fine filter "
+        "(default 0.1 mg)."),
+    imu_axes: Optional[str] = typer.Option(None, "--imu-axes", help="Sensor axes, e.g. FRD, RFU, "
+                                           "FLU, FUR (default FRD for CSV, RFU for PSINS logs)."),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Write a convergence plot (PNG)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the result as one JSON object."),
+) -> None:
+    """Initial alignment on a stationary base: roll, pitch, heading with their sigma and the
+    --init line for `strapdown navigate`."""
+    from .workflows.align import run_align
+    try:
+        out = run_align(imu, lat, lon, alt, method.value, duration, start, imu_axes,
+                        heading_accuracy, plot=plot, gyro_bias_sigma_deg_h=gyro_bias_sigma,
+                        accel_bias_sigma_mg=accel_bias_sigma)
+    except (InputError, AlgorithmError, ValueError, OSError) as exc:
+        _fail(exc)
+    if as_json:
+        _emit_json(out)
+        return
+    console.print(f"{out['method']} alignment of {out['imu']} over [{out['t0']:.6g}, "
+                  f"{out['t1']:.6g}] s:")
+    for k in ("roll", "pitch", "heading"):
+        console.print(f"  {k:8s} {out[k + '_deg']:12.6f} deg  sigma {out['sigma_' + k + '_deg']:.4g} deg")
+    if "time_to_accuracy_s" in out and out["time_to_accuracy_s"] is not None \
+            and heading_accuracy is not None:
+        console.print(f"  time to heading sigma <= {heading_accuracy:g} deg: "
+                      f"{out['time_to_accuracy_s']:.4g} s")
+    console.print(f"--init {out['init']}")
+    if plot is not None:
+        console.print(f"plot written to {plot}")
+
+
 @study_app.command("integration")
 def study_integration(
     steps: str = typer.Option("0.001,0.002,0.005,0.01,0.02", "--steps",

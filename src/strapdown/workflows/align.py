@@ -1,0 +1,198 @@
+"""``strapdown align``: initial alignment of a stationary IMU record.
+
+Reads an IMU file (generic CSV, :func:`strapdown.io.read_imu`, or a PSINS
+``.imu`` text log, :func:`strapdown.io.lasergyro.read_psins_imu`), runs the
+analytic alignment (thesis eq. 2.32-2.37, :mod:`strapdown.alignment.analytic`),
+the Kalman-filter fine alignment or its two-position variant
+(:mod:`strapdown.alignment.fine`) and returns a JSON-friendly summary with the
+``--init`` line for ``strapdown navigate``; optionally a convergence plot.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..alignment.analytic import AlignmentResult, analytic_alignment
+from ..alignment.fine import fine_alignment
+from ..errors import InputError
+
+__all__ = ["METHODS", "load_align_imu", "run_align", "plot_alignment", "running_heading"]
+
+METHODS = ("analytic", "fine", "two-position")
+# alignment keyword -> command-line option, so that an error names what to change
+_OPTIONS = {"lat": "--lat", "duration": "--duration", "t_start": "--start",
+            "method": "--method", "heading_accuracy": "--heading-accuracy",
+            "update_rate": "--update-rate"}
+
+
+def _is_psins(path: Path) -> bool:
+    if path.suffix.lower() == ".imu":
+        return True
+    try:
+        with open(path, encoding="utf-8", errors="replace") as fh:
+            for line in fh:
+                if line.strip():
+                    return line.lstrip().startswith("%")
+    except OSError:
+        return False
+    return False
+
+
+def load_align_imu(path: str | Path, imu_axes: str | None = None):
+    """IMU data (FRD) and site hints from a CSV or a PSINS log.
+
+    Returns ``(ImuData, header or None)``; PSINS logs default to their
+    documented ``RFU`` mounting, CSV files to ``FRD``.
+    """
+    from ..io.imu_csv import read_imu
+    from ..io.lasergyro import read_psins_imu
+
+    p = Path(path)
+    if not p.is_file():
+        raise InputError("file not found", file=str(p))
+    if _is_psins(p):
+        return read_psins_imu(p, imu_axes or "RFU")
+    return read_imu(p, imu_axes=imu_axes or "FRD"), None
+
+
+def running_heading(t: np.ndarray, dtheta: np.ndarray, dv: np.ndarray, lat: float,
+                    t_start: float | None = None, step: float = 1.0
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Roll, pitch, heading [deg] of the analytic alignment over growing intervals.
+
+    Vectorized over the interval ends (every ``step`` s) with cumulative sums
+    of the increments; ``lat`` in degrees. Returns ``(T, roll, pitch, heading)``.
+    """
+    from .. import earth
+
+    k0 = 0 if t_start is None else int(np.searchsorted(t, t_start - 1e-9))
+    cg = np.cumsum(dtheta[k0 + 1:], axis=0)
+    ca = np.cumsum(dv[k0 + 1:], axis=0)
+    dt = float(np.median(np.diff(t)))
+    m = max(1, int(round(step / dt)))
+    idx = np.arange(m - 1, cg.shape[0], m)
+    T = t[k0 + 1 + idx] - t[k0]
+    w = cg[idx] / T[:, None]
+    f = ca[idx] / T[:, None]
+    la = math.radians(lat)
+    wn, wd = earth.RATE * math.cos(la), -earth.RATE * math.sin(la)
+    c3 = -f / np.linalg.norm(f, axis=1, keepdims=True)
+    c1 = (w - wd * c3) / wn
+    c1 -= np.sum(c1 * c3, axis=1, keepdims=True) * c3
+    c1 /= np.linalg.norm(c1, axis=1, keepdims=True)
+    c2 = np.cross(c3, c1)
+    roll = np.degrees(np.arctan2(c3[:, 1], c3[:, 2]))
+    pitch = np.degrees(-np.arcsin(np.clip(c3[:, 0], -1, 1)))
+    heading = np.degrees(np.arctan2(c2[:, 0], c1[:, 0])) % 360.0
+    return T, roll, pitch, heading
+
+
+def plot_alignment(result: AlignmentResult, path: str | Path, data=None) -> None:
+    """Convergence plot: filter σ over time (fine), or the running analytic heading."""
+    import matplotlib
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    if "sigma" in result.extra:
+        sig = result.extra["sigma"]
+        est = result.extra["estimates"]
+        x = sig.index.to_numpy() - result.t0
+        axes[0].plot(x, est["heading"].to_numpy(), label="heading estimate")
+        axes[0].set_ylabel("heading [deg]")
+        for c in ("roll", "pitch", "heading"):
+            axes[1].semilogy(x, np.degrees(sig[c].to_numpy()), label=f"σ {c}")
+        axes[1].set_ylabel("σ [deg]")
+        title = f"{result.method} alignment: Kalman-filter convergence"
+    else:
+        t, dth, dv, lat = data
+        T, r, p, h = running_heading(t, dth, dv, lat, result.t0)
+        keep = T <= result.duration + 1e-9
+        axes[0].plot(T[keep], h[keep], label="heading (interval 0..T)")
+        axes[0].set_ylabel("heading [deg]")
+        scale = math.sqrt(result.duration)
+        axes[1].loglog(T[keep], math.degrees(result.sigma[2]) * scale / np.sqrt(T[keep]),
+                       label="predicted σ heading")
+        axes[1].set_ylabel("σ [deg]")
+        title = "analytic alignment over a growing interval"
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[1].set_xlabel("time from start [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def run_align(imu_path: str | Path, lat: float, lon: float = 0.0, alt: float = 0.0,
+              method: str = "analytic", duration: float | None = None,
+              t_start: float | None = None, imu_axes: str | None = None,
+              heading_accuracy_deg: float | None = None, update_rate: float = 1.0,
+              plot: str | Path | None = None, gyro_bias_sigma_deg_h: float | None = None,
+              accel_bias_sigma_mg: float | None = None) -> dict[str, Any]:
+    """Align a stationary IMU record; summary dict (degrees), see the module notes.
+
+    Raises
+    ------
+    InputError / ValueError
+        One line naming the file (file contents) or the option (bad values).
+    """
+    if method not in METHODS:
+        raise ValueError(f"--method: expected one of {', '.join(METHODS)}, got {method!r}")
+    for name, v in (("--lat", lat), ("--lon", lon), ("--alt", alt)):
+        if not math.isfinite(v):
+            raise ValueError(f"{name}: not a finite number: {v!r}")
+    for name, v in (("--gyro-bias-sigma", gyro_bias_sigma_deg_h),
+                    ("--accel-bias-sigma", accel_bias_sigma_mg)):
+        if v is not None and not (math.isfinite(v) and v > 0):
+            raise ValueError(f"{name}: expected a positive number, got {v!r}")
+    sbg = None if gyro_bias_sigma_deg_h is None else math.radians(gyro_bias_sigma_deg_h) / 3600
+    sba = None if accel_bias_sigma_mg is None else accel_bias_sigma_mg * 1e-3 * 9.80665
+    imu, header = load_align_imu(imu_path, imu_axes)
+    t, dth, dv = _increments(imu)
+    acc = None if heading_accuracy_deg is None else math.radians(heading_accuracy_deg)
+    try:
+        if method == "analytic":
+            res = analytic_alignment(t=t, dtheta=dth, dv=dv, lat=lat, alt=alt, t_start=t_start,
+                                     duration=duration, heading_accuracy=acc)
+        else:
+            res = fine_alignment(t=t, dtheta=dth, dv=dv, lat=lat, lon=lon, alt=alt,
+                                 t_start=t_start, duration=duration, heading_accuracy=acc,
+                                 update_rate=update_rate, method=method,
+                                 gyro_bias_sigma=sbg, accel_bias_sigma=sba)
+    except InputError as exc:
+        opt = _OPTIONS.get(exc.column or "")
+        if exc.file is None and opt is not None:
+            raise ValueError(f"{opt}: {exc.message}") from None
+        if exc.file is None:
+            raise InputError(exc.message, file=str(imu_path)) from None
+        raise
+    out = res.to_dict()
+    out.update({"imu": str(imu_path), "samples": int(len(t)), "lon_deg": float(lon),
+                "init": res.init_line(lon), "stationary": res.stationarity.to_dict()
+                if res.stationarity is not None else None})
+    if header is not None:
+        out["file_header"] = {"pitch0_deg": header.pitch0, "roll0_deg": header.roll0,
+                              "heading0_deg": header.heading0, "lat_deg": header.lat,
+                              "lon_deg": header.lon, "alt": header.alt}
+    if "sigma" in res.extra:
+        sig = res.extra["sigma"]
+        out["time_to_accuracy_s"] = res.extra.get("time_to_accuracy")
+        out["gyrocompass_sigma_deg"] = math.degrees(res.extra["gyrocompass_sigma"])
+        out["sigma_history"] = {"t": (sig.index.to_numpy() - res.t0)[::max(1, len(sig) // 50)],
+                                "heading_deg": np.degrees(sig["heading"].to_numpy())[
+                                    ::max(1, len(sig) // 50)]}
+        out["coarse"] = res.extra["coarse"].to_dict()
+    if plot is not None:
+        plot_alignment(res, plot, (t, dth, dv, lat))
+        out["plot"] = str(plot)
+    return out
+
+
+def _increments(imu) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    from ..alignment.analytic import imu_increments
+    return imu_increments(imu)
