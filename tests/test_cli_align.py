@@ -125,3 +125,34 @@ def test_align_lasergyro_file():
     out = json.loads(res.stdout)
     assert out["heading_deg"] == pytest.approx(90.6, abs=1.5)
     assert out["file_header"]["heading0_deg"] == pytest.approx(90.6)
+
+
+# ----------------------------------------------------------------------------- transfer
+def test_transfer_alignment_from_the_command_line(tmp_path):
+    """MEMS increments of a manoeuvring car at a lever arm, axes rotated by a known mounting;
+    the base INS is the truth trajectory: the mounting comes back within 3σ."""
+    import sys
+    sys.path.insert(0, str(Path(__file__).resolve().parent / "alignment"))
+    import test_transfer as tt
+    from strapdown.io.trajectory_csv import write_trajectory
+    _, (t, g, a), base = tt.simulate(tt.MANOEUVRE, 3)
+    write_imu(_frame(t, g, a), tmp_path / "mems.csv")
+    write_trajectory(base, tmp_path / "base.csv")
+    res = runner.invoke(app, ["align", "--imu", str(tmp_path / "mems.csv"), "--method", "transfer",
+                              "--reference", str(tmp_path / "base.csv"),
+                              "--lever-arm", "1.7,-0.8,-0.3", "--json"])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    m, s = np.radians(out["mounting_deg"]), np.radians(out["sigma_mounting_deg"])
+    assert np.all(np.abs(m - tt.MOUNT) < 3 * s) and np.all(s < math.radians(0.2))
+    assert len(out["init"].split(",")) == 9
+    bad = runner.invoke(app, ["align", "--imu", str(tmp_path / "mems.csv"), "--method",
+                              "transfer", "--reference", str(tmp_path / "base.csv"),
+                              "--lever-arm", "1,2"])
+    assert bad.exit_code != 0 and "--lever-arm" in bad.output
+    bad = runner.invoke(app, ["align", "--imu", str(tmp_path / "mems.csv"), "--lat", "45",
+                              "--reference", str(tmp_path / "base.csv")])
+    assert bad.exit_code != 0 and "--reference needs --method transfer" in bad.output
+    bad = runner.invoke(app, ["align", "--imu", str(tmp_path / "mems.csv"), "--method",
+                              "transfer"])
+    assert bad.exit_code != 0 and "needs --reference" in bad.output

@@ -320,20 +320,23 @@ class AlignMethod(str, Enum):
     analytic = "analytic"
     fine = "fine"
     two_position = "two-position"
+    transfer = "transfer"
 
 
 @app.command()
 def align(
     imu: Path = typer.Option(..., "--imu", help="Stationary IMU record: CSV (rates or increments) "
                              "or a PSINS .imu text log."),
-    lat: float = typer.Option(..., "--lat", help="Latitude of the site (deg)."),
+    lat: Optional[float] = typer.Option(None, "--lat", help="Latitude of the site (deg; not "
+                                        "with --method transfer: from the reference)."),
     lon: float = typer.Option(0.0, "--lon", help="Longitude (deg; only copied to the --init line)."),
     alt: float = typer.Option(0.0, "--alt", help="Ellipsoidal height (m)."),
     method: AlignMethod = typer.Option(AlignMethod.analytic, "--method",
                                        help="analytic (levelling + gyrocompassing, thesis eq. "
                                        "2.32-2.37) | fine (Kalman filter, zero velocity and "
                                        "displacement) | two-position (fine, IMU turned ~180 deg "
-                                       "about the vertical mid-way)."),
+                                       "about the vertical mid-way) | transfer (from a base INS "
+                                       "trajectory, --reference; the vehicle may move)."),
     duration: Optional[float] = typer.Option(None, "--duration", help="Length of the interval to use (s; default: all)."),
     start: Optional[float] = typer.Option(None, "--start", help="Start time of the interval (s; default: first sample)."),
     heading_accuracy: Optional[float] = typer.Option(
@@ -348,19 +351,57 @@ def align(
     imu_axes: Optional[str] = typer.Option(None, "--imu-axes", help="Sensor axes, e.g. FRD, RFU, "
                                            "FLU, FUR (default FRD for CSV, RFU for PSINS logs)."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write a convergence plot (PNG)."),
+    reference: Optional[Path] = typer.Option(
+        None, "--reference", help="Base INS trajectory CSV (transfer alignment)."),
+    lever_arm: Optional[str] = typer.Option(
+        None, "--lever-arm", help="x,y,z (m): this IMU's position in the base body axes, guess "
+        "(transfer)."),
+    lever_arm_sigma: float = typer.Option(0.3, "--lever-arm-sigma", help="Its sigma (m)."),
+    mounting: Optional[str] = typer.Option(
+        None, "--mounting", help="roll,pitch,yaw (deg) of this IMU relative to the base axes, "
+        "guess (transfer)."),
+    mounting_sigma: float = typer.Option(3.0, "--mounting-sigma", help="Its sigma (deg)."),
+    match_attitude: bool = typer.Option(False, "--match-attitude",
+                                        help="Also match the base attitude (transfer)."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as one JSON object."),
 ) -> None:
-    """Initial alignment on a stationary base: roll, pitch, heading with their sigma and the
-    --init line for `strapdown navigate`."""
-    from .workflows.align import run_align
+    """Initial alignment: on a stationary base (analytic, fine, two-position) or by transfer
+    from a base INS (transfer): roll, pitch, heading with their sigma and the --init line
+    for `strapdown navigate`."""
+    from .workflows.align import run_align, run_transfer_align
     try:
-        out = run_align(imu, lat, lon, alt, method.value, duration, start, imu_axes,
-                        heading_accuracy, plot=plot, gyro_bias_sigma_deg_h=gyro_bias_sigma,
-                        accel_bias_sigma_mg=accel_bias_sigma)
+        transfer_only = [n for n, v in (("--reference", reference), ("--lever-arm", lever_arm),
+                                        ("--mounting", mounting),
+                                        ("--match-attitude", match_attitude or None))
+                         if v is not None]
+        if method == AlignMethod.transfer:
+            if reference is None:
+                raise ValueError("--method transfer needs --reference (base INS trajectory CSV)")
+            out = run_transfer_align(imu, reference, lever_arm, mounting, lever_arm_sigma,
+                                     mounting_sigma, match_attitude, imu_axes)
+        else:
+            if transfer_only:
+                raise ValueError(f"{transfer_only[0]} needs --method transfer")
+            if lat is None:
+                raise ValueError("--lat is required for stationary alignment")
+            out = run_align(imu, lat, lon, alt, method.value, duration, start, imu_axes,
+                            heading_accuracy, plot=plot, gyro_bias_sigma_deg_h=gyro_bias_sigma,
+                            accel_bias_sigma_mg=accel_bias_sigma)
     except (InputError, AlgorithmError, ValueError, OSError) as exc:
         _fail(exc)
     if as_json:
         _emit_json(out)
+        return
+    if method == AlignMethod.transfer:
+        console.print(f"transfer alignment of {out['imu']} from {out['reference']}:")
+        for k in ("roll", "pitch", "heading"):
+            console.print(f"  {k:8s} {out[k + '_deg']:12.6f} deg  sigma "
+                          f"{out['sigma_' + k + '_deg']:.4g} deg")
+        console.print("  mounting " + ", ".join(f"{v:.4f}" for v in out["mounting_deg"])
+                      + " deg  sigma " + ", ".join(f"{v:.3g}" for v in out["sigma_mounting_deg"]))
+        console.print("  lever arm " + ", ".join(f"{v:.3f}" for v in out["lever_arm_m"])
+                      + " m  sigma " + ", ".join(f"{v:.3g}" for v in out["sigma_lever_arm_m"]))
+        console.print(f"--init {out['init']}  (at t = {out['init_time']:.6g} s)")
         return
     console.print(f"{out['method']} alignment of {out['imu']} over [{out['t0']:.6g}, "
                   f"{out['t1']:.6g}] s:")

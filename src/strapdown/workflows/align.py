@@ -19,7 +19,8 @@ from ..alignment.analytic import AlignmentResult, analytic_alignment
 from ..alignment.fine import fine_alignment
 from ..errors import InputError
 
-__all__ = ["METHODS", "load_align_imu", "run_align", "plot_alignment", "running_heading"]
+__all__ = ["METHODS", "load_align_imu", "run_align", "run_transfer_align", "plot_alignment",
+           "running_heading"]
 
 METHODS = ("analytic", "fine", "two-position")
 # alignment keyword -> command-line option, so that an error names what to change
@@ -190,6 +191,72 @@ def run_align(imu_path: str | Path, lat: float, lon: float = 0.0, alt: float = 0
     if plot is not None:
         plot_alignment(res, plot, (t, dth, dv, lat))
         out["plot"] = str(plot)
+    return out
+
+
+def _vector3(text: str | None, option: str, scale: float = 1.0) -> tuple[float, float, float]:
+    """``"x,y,z"`` -> three finite floats times ``scale``; errors name the option."""
+    if text is None:
+        return (0.0, 0.0, 0.0)
+    parts = [p.strip() for p in str(text).split(",")]
+    try:
+        vals = [float(p) for p in parts]
+    except ValueError:
+        raise ValueError(f"{option}: expected three comma-separated numbers, got {text!r}") from None
+    if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
+        raise ValueError(f"{option}: expected three finite comma-separated numbers, got {text!r}")
+    return tuple(v * scale for v in vals)
+
+
+def run_transfer_align(imu_path: str | Path, reference_path: str | Path,
+                       lever_arm: str | None = None, mounting: str | None = None,
+                       sigma_lever_arm: float = 0.3, sigma_mounting_deg: float = 3.0,
+                       match_attitude: bool = False, imu_axes: str | None = None
+                       ) -> dict[str, Any]:
+    """Transfer alignment of the IMU of ``imu_path`` from the base INS trajectory CSV
+    ``reference_path`` (:func:`strapdown.alignment.transfer.transfer_align`).
+
+    ``lever_arm``: ``"x,y,z"`` [m], the IMU's position in the base body axes (guess);
+    ``mounting``: ``"roll,pitch,yaw"`` [deg] of the IMU axes relative to the base axes
+    (guess). Returns the final MEMS attitude with σ, the mounting and lever arm with σ,
+    the biases and the ``--init`` line at the end of the record.
+    """
+    from ..alignment.transfer import TransferConfig, transfer_align
+    from ..io.trajectory_csv import read_trajectory
+    for name, v in (("--lever-arm-sigma", sigma_lever_arm),
+                    ("--mounting-sigma", sigma_mounting_deg)):
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"{name}: expected a positive number, got {v!r}")
+    lever = _vector3(lever_arm, "--lever-arm")
+    mount = _vector3(mounting, "--mounting", math.pi / 180.0)
+    imu, _ = load_align_imu(imu_path, imu_axes)
+    t, dth, dv = _increments(imu)
+    base = read_trajectory(reference_path)
+    if base.index[0] > t[0] or base.index[-1] < t[0]:
+        raise InputError(f"the reference [{base.index[0]:.6g}, {base.index[-1]:.6g}] s does not "
+                         f"cover the IMU start t = {t[0]:.6g} s", file=str(reference_path))
+    cfg = TransferConfig(lever_arm=lever, sigma_lever_arm=sigma_lever_arm, mounting=mount,
+                         sigma_mounting=math.radians(sigma_mounting_deg),
+                         match=("position", "velocity", "attitude") if match_attitude
+                         else ("position", "velocity"))
+    res = transfer_align((t, dth, dv), base, cfg)
+    last = res.epochs.iloc[-1]
+    deg = math.degrees
+    out = {"method": "transfer", "imu": str(imu_path), "reference": str(reference_path),
+           "samples": int(len(t)), "t0": float(t[0]), "t1": float(res.epochs.index[-1]),
+           "match": list(cfg.match)}
+    for k, c in (("roll", "sigma_att_n"), ("pitch", "sigma_att_e"), ("heading", "sigma_att_d")):
+        out[f"{k}_deg"] = float(last[k])
+        out[f"sigma_{k}_deg"] = deg(float(last[c]))
+    out["mounting_deg"] = [deg(v) for v in res.mounting]
+    out["sigma_mounting_deg"] = [deg(v) for v in res.sigma_mounting]
+    out["lever_arm_m"] = [float(v) for v in res.lever_arm]
+    out["sigma_lever_arm_m"] = [float(v) for v in res.sigma_lever_arm]
+    out["gyro_bias_deg_h"] = [deg(v) * 3600 for v in res.gyro_bias]
+    out["accel_bias_mg"] = [float(v) / 9.80665e-3 for v in res.accel_bias]
+    out["init"] = ",".join(repr(float(last[c])) for c in ("lat", "lon", "alt", "VN", "VE", "VD",
+                                                         "roll", "pitch", "heading"))
+    out["init_time"] = float(res.epochs.index[-1])
     return out
 
 
