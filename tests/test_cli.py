@@ -253,3 +253,11 @@ def test_allan_command(tmp_path):
     for sensor, truth in (("gyro", arw), ("accel", vrw)):
         for axis, terms in out["fit"][sensor].items():
             assert terms["white"]["value"] == pytest.approx(truth, rel=0.1), (sensor, axis)
+
+
+def test_help_keeps_units_in_brackets():
+    """Help strings are plain text: '[s]' and '[deg, m, m/s, deg]' are shown, not eaten as markup."""
+    res = runner.invoke(app, ["study", "damping", "--help"])
+    assert res.exit_code == 0 and "[s]" in res.output
+    res = runner.invoke(app, ["navigate", "--help"])
+    assert "[deg, m, m/s, deg]" in " ".join(res.output.split())

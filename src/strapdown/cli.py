@@ -18,9 +18,12 @@ from rich.table import Table
 
 from .errors import AlgorithmError, InputError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True,
+# rich_markup_mode=None: help strings are plain text, so units such as "[s]" or "[deg]" are
+# shown instead of being taken for (unknown, silently dropped) rich style tags
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                   help="Strapdown inertial navigation toolkit.")
-study_app = typer.Typer(no_args_is_help=True, help="Design studies of the navigation computer.")
+study_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None,
+                        help="Design studies of the navigation computer.")
 app.add_typer(study_app, name="study")
 
 console = Console()
