@@ -778,9 +778,13 @@ def plot_fig_2_14(data: dict[str, pd.DataFrame] | None = None, path: Any = None)
               "c": "c) Δg=1e-4 g, Δω=0.01°/h, ψ0=0°", "d": "d) Δg=1e-4 g, Δω=0.01°/h, φ=50°"}
     for ax, (key, df) in zip(axes.ravel(), data.items()):
         x = df.columns[0]
-        # the accelerometer error is shown in units of 1e-4 g (readable ticks)
-        xs, xlabel = ((df[x] * 1e4, "accelerometer error [1e-4 g]") if x == "accel_error_g"
-                      else (df[x], x))
+        # the accelerometer error in units of 1e-4 g, the gyro error in 0.001 deg/h
+        # (readable ticks); the other axes are named with their units
+        labels = {"accel_error_g": (1e4, "accelerometer error [1e-4 g]"),
+                  "gyro_error_deg_h": (1e3, "gyro error [0.001 deg/h]"),
+                  "lat_deg": (1.0, "latitude [deg]"), "heading_deg": (1.0, "initial heading [deg]")}
+        k, xlabel = labels.get(x, (1.0, x))
+        xs = df[x] * k
         for i, (col, lab) in enumerate((("heading", "Δψ0"), ("pitch", "Δϑ0"),
                                         ("roll", "Δγ0")), 1):
             ax.plot(xs, df[col], label=f"{i}: {lab}")
