@@ -25,6 +25,10 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=N
 study_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None,
                         help="Design studies of the navigation computer.")
 app.add_typer(study_app, name="study")
+calibrate_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None,
+                            help="Sensor calibration (thesis 3.5): six-position accelerometer, "
+                                 "rate-table or rotation gyro calibration; apply a calibration.")
+app.add_typer(calibrate_app, name="calibrate")
 
 console = Console()
 err_console = Console(stderr=True)
@@ -100,6 +104,9 @@ def navigate(
     nav_frame: Optional[Frame] = typer.Option(None, "--nav-frame", help="Navigation frame."),
     altitude: Optional[AltitudeMode] = typer.Option(None, "--altitude", help="Vertical channel."),
     imu_axes: str = typer.Option("FRD", "--imu-axes", help="Sensor axes, e.g. FRD, RFU, FLU, FUR."),
+    calibration: Optional[Path] = typer.Option(
+        None, "--calibration", help="Calibration TOML (strapdown calibrate): applied to the raw "
+        "IMU data before navigation."),
     as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
 ) -> None:
     """Pure-inertial navigation of an IMU file (one output row per attitude update),
@@ -123,7 +130,8 @@ def navigate(
             mapping = dict(nav_table)
             mapping.update({k: v for k, v in overrides.items() if v is not None})
             cfg = NavigatorConfig.from_mapping(mapping, source=source)
-            summary = run_navigate(imu, init, out, cfg, imu_axes=imu_axes, truth=truth)
+            summary = run_navigate(imu, init, out, cfg, imu_axes=imu_axes, truth=truth,
+                                   calibration=calibration)
         else:
             nav_only = [name for name, v in (("--attitude", attitude), ("--integrator", integrator),
                                              ("--nav-frame", nav_frame), ("--altitude", altitude))
@@ -135,7 +143,8 @@ def navigate(
                 imu, init, gnss, out, nav_table, integ_table,
                 {"filter": filter_kind.value if filter_kind else None, "states": states,
                  "smooth": True if smooth else None, "coning_samples": coning_samples},
-                imu_axes=imu_axes, truth=truth, source=source, odometer_path=odometer)
+                imu_axes=imu_axes, truth=truth, source=source, odometer_path=odometer,
+                calibration=calibration)
     except (InputError, AlgorithmError, ValueError, OSError, NotImplementedError) as exc:
         _fail(exc)
     if as_json:
@@ -490,6 +499,118 @@ def study_damping(
     console.print(result["peaks"].to_string(index=False))
     console.print(f"steady tilt from a {drift} deg/h drift versus the damping ratio:")
     console.print(result["steady_tilt"].to_string(index=False))
+
+
+def _calibrate(what: str, imu: Path, segments: Path, lat: Optional[float], alt: float,
+               out: Optional[Path], rate: Optional[float], as_json: bool) -> None:
+    from .workflows.calibrate import run_calibrate
+    try:
+        summary = run_calibrate(what, imu, segments, out, lat=lat, alt=alt, rate=rate)
+    except (InputError, AlgorithmError, ValueError, OSError) as exc:
+        _fail(exc)
+    if as_json:
+        _emit_json(summary)
+        return
+    import numpy as np
+    console.print(f"{summary['samples']} samples, g = {summary['gravity_m_s2']:.5f} m/s^2 "
+                  f"({summary['gravity_source']})", markup=False)
+    for name, unit, scale in (("accel", "mg", 1e3 / 9.80665), ("gyro", "deg/h",
+                                                               180 / np.pi * 3600)):
+        if name not in summary:
+            continue
+        tr = summary[name]
+        sig = tr["sigma"]
+        console.print(f"{name} ({tr['method']}):")
+        for i, a in enumerate("xyz"):
+            row = "  ".join(f"{tr['matrix'][i][j]:+.6f}±{sig.get(f'K_{a}{b}', 0):.1e}"
+                            for j, b in enumerate("xyz"))
+            console.print(f"  K_{a}: {row}   b_{a} = {tr['bias'][i] * scale:+.3f} ± "
+                          f"{sig.get(f'b_{a}', 0) * scale:.3f} {unit}")
+    c = summary["checks"]
+    if "static_abs_f_error_calibrated_m_s2" in c:
+        console.print("static | |f| - g | max [m/s^2]: raw "
+                      f"{max(c['static_abs_f_error_raw_m_s2']):.4f}, calibrated "
+                      f"{max(c['static_abs_f_error_calibrated_m_s2']):.4f}", markup=False)
+    if "rotation_angle_error_calibrated_deg" in c:
+        console.print("turn angle error max [deg]: raw "
+                      f"{max(c['rotation_angle_error_raw_deg']):.3f}, calibrated "
+                      f"{max(c['rotation_angle_error_calibrated_deg']):.3f}", markup=False)
+    if out is not None:
+        console.print(f"written {out}")
+
+
+_IMU_HELP = ("IMU CSV: generic rates (t, gyro_*, accel_*) or the imucal session CSV "
+             "(n_samples, gyr_* [deg/s], acc_* [m/s^2]).")
+_SEG_HELP = ("Segments JSON: imucal form {x_p: {start, end}, ..., x_rot: ...} or a list of "
+             "{name, kind: static|rotation|rate, start, stop, ...}.")
+
+
+@calibrate_app.command("session")
+def calibrate_session_cmd(
+    imu: Path = typer.Option(..., "--imu", help=_IMU_HELP),
+    segments: Path = typer.Option(..., "--segments", help=_SEG_HELP),
+    lat: Optional[float] = typer.Option(None, "--lat", help="Site latitude [deg] for the "
+                                        "normal gravity (default: g = 9.81 m/s^2)."),
+    alt: float = typer.Option(0.0, "--alt", help="Site height [m]."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Calibration TOML to write."),
+    rate: Optional[float] = typer.Option(None, "--rate", help="Sampling rate of the imucal "
+                                         "CSV [Hz] (default 102.4)."),
+    as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
+) -> None:
+    """Accelerometer and gyro calibration from a session (six statics + rotations or
+    rate-table dwells)."""
+    _calibrate("session", imu, segments, lat, alt, out, rate, as_json)
+
+
+@calibrate_app.command("accel")
+def calibrate_accel_cmd(
+    imu: Path = typer.Option(..., "--imu", help=_IMU_HELP),
+    segments: Path = typer.Option(..., "--segments", help=_SEG_HELP),
+    lat: Optional[float] = typer.Option(None, "--lat", help="Site latitude [deg]."),
+    alt: float = typer.Option(0.0, "--alt", help="Site height [m]."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Calibration TOML to write."),
+    rate: Optional[float] = typer.Option(None, "--rate", help="imucal CSV rate [Hz]."),
+    as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
+) -> None:
+    """Accelerometer calibration (six or more static positions); writes [accel] only."""
+    _calibrate("accel", imu, segments, lat, alt, out, rate, as_json)
+
+
+@calibrate_app.command("gyro")
+def calibrate_gyro_cmd(
+    imu: Path = typer.Option(..., "--imu", help=_IMU_HELP),
+    segments: Path = typer.Option(..., "--segments", help=_SEG_HELP),
+    lat: Optional[float] = typer.Option(None, "--lat", help="Site latitude [deg]."),
+    alt: float = typer.Option(0.0, "--alt", help="Site height [m]."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Calibration TOML to write."),
+    rate: Optional[float] = typer.Option(None, "--rate", help="imucal CSV rate [Hz]."),
+    as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
+) -> None:
+    """Gyro calibration (bias and g-sensitivity from statics, K from rotations or rates);
+    writes [gyro] only."""
+    _calibrate("gyro", imu, segments, lat, alt, out, rate, as_json)
+
+
+@calibrate_app.command("apply")
+def calibrate_apply_cmd(
+    imu: Path = typer.Option(..., "--imu", help=_IMU_HELP),
+    calibration: Path = typer.Option(..., "--calibration", help="Calibration TOML."),
+    out: Path = typer.Option(..., "--out", help="Corrected IMU CSV (generic format)."),
+    rate: Optional[float] = typer.Option(None, "--rate", help="imucal CSV rate [Hz]."),
+    imu_axes: str = typer.Option("FRD", "--imu-axes", help="Sensor axes of a generic file."),
+    as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
+) -> None:
+    """Correct an IMU file with a calibration (x = K^-1 (u - b - G f)) and write it."""
+    from .workflows.calibrate import run_apply
+    try:
+        summary = run_apply(imu, calibration, out, rate=rate, imu_axes=imu_axes)
+    except (InputError, AlgorithmError, ValueError, OSError) as exc:
+        _fail(exc)
+    if as_json:
+        _emit_json(summary)
+    else:
+        console.print(f"{summary['samples']} samples corrected ({', '.join(summary['triads'])})"
+                      f" -> {out}")
 
 
 def main() -> None:  # pragma: no cover

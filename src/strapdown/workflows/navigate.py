@@ -38,10 +38,31 @@ __all__ = ["run_navigate", "load_navigate_config",
            "integration_config", "run_navigate_aided", "truth_metrics", "sidecar_paths"]
 
 
+def read_imu_calibrated(imu_path: str | Path, imu_axes: str = "FRD",
+                        calibration: str | Path | None = None):
+    """:func:`read_imu` (or the imucal session CSV, detected by its columns), then the
+    sensor calibration of the TOML file ``calibration`` applied to the raw data
+    (:meth:`ImuCalibration.correct_rates` / ``correct_increments``, block axes after the
+    ``imu_axes`` conversion)."""
+    from ..calibration.model import load_calibration
+    from ..calibration.session import read_calibration_imu
+    imu = read_calibration_imu(imu_path, imu_axes=imu_axes)
+    if calibration is None:
+        return imu
+    cal = load_calibration(calibration)
+    if imu.kind == "rates":
+        gyro, accel = cal.correct_rates(imu.gyro, imu.accel)
+    else:
+        gyro, accel = cal.correct_increments(imu.t, imu.gyro, imu.accel)
+    return type(imu)(t=imu.t, kind=imu.kind, gyro=gyro, accel=accel, source=imu.source,
+                     gaps=imu.gaps, imu_axes=imu.imu_axes)
+
+
 def run_navigate(imu_path: str | Path, init: str, out: str | Path,
                  config: NavigatorConfig, imu_axes: str = "FRD",
                  chunk: int = 1_000_000, progress=None,
-                 truth: str | Path | None = None) -> dict[str, Any]:
+                 truth: str | Path | None = None,
+                 calibration: str | Path | None = None) -> dict[str, Any]:
     """Read an IMU CSV, navigate from ``init`` and write the trajectory CSV.
 
     The output is written atomically: on any error no file is left under
@@ -49,7 +70,7 @@ def run_navigate(imu_path: str | Path, init: str, out: str | Path,
     also the errors of :func:`truth_metrics`).
     """
     pva = parse_init(init)
-    imu = read_imu(imu_path, imu_axes=imu_axes)
+    imu = read_imu_calibrated(imu_path, imu_axes, calibration)
     nav = Navigator(pva, config, imu.kind)
     parts = [initial_row(pva, imu.t[0])]
     n = len(imu.t)
@@ -72,7 +93,8 @@ def run_navigate(imu_path: str | Path, init: str, out: str | Path,
                "rows": len(traj), "out": str(out), "t0": float(traj.index[0]),
                "t1": float(traj.index[-1]),
                "config": {k: getattr(config, k) for k in config.__dataclass_fields__},
-               "final": {c: float(last[c]) for c in PVA_COLUMNS}}
+               "final": {c: float(last[c]) for c in PVA_COLUMNS},
+               "calibration": None if calibration is None else str(calibration)}
     if metrics is not None:
         summary["metrics"] = metrics
     return summary
@@ -425,8 +447,8 @@ def run_navigate_aided(imu_path: str | Path, init: str, gnss_path: str | Path,
                        out: str | Path, navigator: Mapping[str, Any],
                        integration: Mapping[str, Any], overrides: Mapping[str, Any],
                        imu_axes: str = "FRD", truth: str | Path | None = None,
-                       source: str | None = None, odometer_path: str | Path | None = None
-                       ) -> dict[str, Any]:
+                       source: str | None = None, odometer_path: str | Path | None = None,
+                       calibration: str | Path | None = None) -> dict[str, Any]:
     """INS/GNSS navigation: read the inputs, run :func:`integrate`, write the outputs.
 
     Output ``out`` (trajectory CSV, ``%.17g``): closed loop, the initial row and
@@ -451,7 +473,7 @@ def run_navigate_aided(imu_path: str | Path, init: str, gnss_path: str | Path,
             raise ConfigError("with --gnss only [navigator] coning_samples is used; remove "
                               f"'{key}'", file=source, key=f"navigator.{key}")
     pva = parse_init(init)
-    imu = read_imu(imu_path, imu_axes=imu_axes)
+    imu = read_imu_calibrated(imu_path, imu_axes, calibration)
     t, dth, dv = imu_increments(imu)
     cfg = integration_config(integration, overrides,
                              coning_samples=overrides.get("coning_samples")
@@ -521,6 +543,7 @@ def run_navigate_aided(imu_path: str | Path, init: str, gnss_path: str | Path,
         "gnss_epochs": ginfo["epochs"], "gnss_epochs_used": ginfo["used_epochs"],
         "gnss_stale": ginfo["stale"], "gnss_velocity": ginfo["velocity"],
         "odometer": None if odometer_path is None else str(odometer_path),
+        "calibration": None if calibration is None else str(calibration),
         "odometer_epochs": n_odo,
         "odometer_epochs_used": 0 if odometer is None else len(odometer),
         "zupt_standstills": n_still, "zupt_epochs": 0 if zupt is None else len(zupt),
