@@ -18,7 +18,7 @@ from strapdown.io.imu_csv import ImuData
 
 D2R = math.pi / 180
 G0 = 9.81
-DATA = Path("/work/shared/data/imucal-session")
+DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "imucal-session"
 CSV = DATA / "example_ferraris_session.csv"
 LIST = DATA / "example_ferraris_session_list.json"
 need_data = pytest.mark.skipif(not (CSV.exists() and LIST.exists()),
