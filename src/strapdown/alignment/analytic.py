@@ -149,11 +149,7 @@ def imu_increments(imu: Any = None, t: ArrayLike | None = None, dtheta: ArrayLik
             raise InputError("imu must be an ImuData, an IMU DataFrame or (t, dtheta, dv)",
                              column="imu")
         if kind == "rates":
-            t = np.asarray(t, dtype=float)
-            dt = np.diff(t)[:, None]
-            g, a = np.asarray(g, float), np.asarray(a, float)
-            g = np.vstack([np.zeros((1, 3)), 0.5 * (g[1:] + g[:-1]) * dt])
-            a = np.vstack([np.zeros((1, 3)), 0.5 * (a[1:] + a[:-1]) * dt])
+            t, g, a = ImuData(t=t, kind="rates", gyro=g, accel=a).increments()
         dtheta, dv = g, a
     if t is None or dtheta is None or dv is None:
         raise InputError("give imu or all of t, dtheta, dv", column="imu")

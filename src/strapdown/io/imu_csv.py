@@ -124,6 +124,23 @@ class ImuData:
         """Column names of :meth:`to_frame` (rates or increments set)."""
         return _COLUMNS[self.kind]
 
+    def increments(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(t, dtheta, dv)``: the increments as they are, or rates converted by the
+        trapezoid rule over each sample interval, ``dtheta_k = (w_{k-1} + w_k) (t_k -
+        t_{k-1}) / 2`` (row 0, the initial time, gets zero increments). The error per
+        interval is ``-dt^3 w'' / 12``: second order, below the sensor noise of any real IMU
+        at >= 100 Hz, but not the exact inverse of the navigator's rate polynomials (prefer
+        increments files for aided runs)."""
+        if self.kind == "increments":
+            return self.t, self.gyro, self.accel
+        dt = np.diff(self.t)[:, None]
+        out = []
+        for x in (self.gyro, self.accel):
+            inc = np.zeros_like(x)
+            inc[1:] = 0.5 * (x[1:] + x[:-1]) * dt
+            out.append(inc)
+        return self.t, out[0], out[1]
+
     def to_frame(self) -> pd.DataFrame:
         """DataFrame indexed by ``t`` with the pyins-compatible columns.
 

@@ -340,25 +340,9 @@ def prepare_gnss(path: str | Path, t0: float, t1: float, table: Mapping[str, Any
 
 
 def imu_increments(imu) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(t, dtheta, dv)`` of an :class:`~strapdown.io.imu_csv.ImuData`.
-
-    Increments are used as they are. Rates are converted with the trapezoid
-    rule over each sample interval, ``dtheta_k = (w_{k-1} + w_k) (t_k - t_{k-1}) / 2``
-    (row 0, the initial time, gets zero increments); the error per interval is
-    ``-dt^3 w'' / 12``, i.e. second order, which is below the sensor noise of
-    any real IMU at >= 100 Hz but is not the exact inverse of the navigator's
-    rate polynomials: prefer increments files for aided runs.
-    """
-    t = np.ascontiguousarray(imu.t, dtype=float)
-    if imu.kind == "increments":
-        return t, np.ascontiguousarray(imu.gyro), np.ascontiguousarray(imu.accel)
-    dt = np.diff(t)[:, None]
-    out = []
-    for x in (imu.gyro, imu.accel):
-        inc = np.zeros_like(x, dtype=float)
-        inc[1:] = 0.5 * (x[1:] + x[:-1]) * dt
-        out.append(np.ascontiguousarray(inc))
-    return t, out[0], out[1]
+    """``(t, dtheta, dv)`` of an :class:`~strapdown.io.imu_csv.ImuData`
+    (:meth:`ImuData.increments`: rates by the trapezoid rule)."""
+    return imu.increments()
 
 
 def _slerp_truth(truth: pd.DataFrame, times: np.ndarray) -> pd.DataFrame:
