@@ -545,50 +545,34 @@ _SEG_HELP = ("Segments JSON: imucal form {x_p: {start, end}, ..., x_rot: ...} or
              "{name, kind: static|rotation|rate, start, stop, ...}.")
 
 
-@calibrate_app.command("session")
-def calibrate_session_cmd(
-    imu: Path = typer.Option(..., "--imu", help=_IMU_HELP),
-    segments: Path = typer.Option(..., "--segments", help=_SEG_HELP),
-    lat: Optional[float] = typer.Option(None, "--lat", help="Site latitude [deg] for the "
-                                        "normal gravity (default: g = 9.81 m/s^2)."),
-    alt: float = typer.Option(0.0, "--alt", help="Site height [m]."),
-    out: Optional[Path] = typer.Option(None, "--out", help="Calibration TOML to write."),
-    rate: Optional[float] = typer.Option(None, "--rate", help="Sampling rate of the imucal "
-                                         "CSV [Hz] (default 102.4)."),
-    as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
-) -> None:
-    """Accelerometer and gyro calibration from a session (six statics + rotations or
-    rate-table dwells)."""
-    _calibrate("session", imu, segments, lat, alt, out, rate, as_json)
+def _calibrate_command(what: str, doc: str) -> None:
+    """Register ``strapdown calibrate WHAT`` (session, accel and gyro share their options)."""
+
+    def command(
+        imu: Path = typer.Option(..., "--imu", help=_IMU_HELP),
+        segments: Path = typer.Option(..., "--segments", help=_SEG_HELP),
+        lat: Optional[float] = typer.Option(None, "--lat", help="Site latitude [deg] for the "
+                                            "normal gravity (default: g = 9.81 m/s^2)."),
+        alt: float = typer.Option(0.0, "--alt", help="Site height [m]."),
+        out: Optional[Path] = typer.Option(None, "--out", help="Calibration TOML to write."),
+        rate: Optional[float] = typer.Option(None, "--rate", help="Sampling rate of the "
+                                             "imucal CSV [Hz] (default 102.4)."),
+        as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
+    ) -> None:
+        _calibrate(what, imu, segments, lat, alt, out, rate, as_json)
+
+    command.__doc__ = doc
+    calibrate_app.command(what)(command)
 
 
-@calibrate_app.command("accel")
-def calibrate_accel_cmd(
-    imu: Path = typer.Option(..., "--imu", help=_IMU_HELP),
-    segments: Path = typer.Option(..., "--segments", help=_SEG_HELP),
-    lat: Optional[float] = typer.Option(None, "--lat", help="Site latitude [deg]."),
-    alt: float = typer.Option(0.0, "--alt", help="Site height [m]."),
-    out: Optional[Path] = typer.Option(None, "--out", help="Calibration TOML to write."),
-    rate: Optional[float] = typer.Option(None, "--rate", help="imucal CSV rate [Hz]."),
-    as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
-) -> None:
-    """Accelerometer calibration (six or more static positions); writes [accel] only."""
-    _calibrate("accel", imu, segments, lat, alt, out, rate, as_json)
-
-
-@calibrate_app.command("gyro")
-def calibrate_gyro_cmd(
-    imu: Path = typer.Option(..., "--imu", help=_IMU_HELP),
-    segments: Path = typer.Option(..., "--segments", help=_SEG_HELP),
-    lat: Optional[float] = typer.Option(None, "--lat", help="Site latitude [deg]."),
-    alt: float = typer.Option(0.0, "--alt", help="Site height [m]."),
-    out: Optional[Path] = typer.Option(None, "--out", help="Calibration TOML to write."),
-    rate: Optional[float] = typer.Option(None, "--rate", help="imucal CSV rate [Hz]."),
-    as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
-) -> None:
-    """Gyro calibration (bias and g-sensitivity from statics, K from rotations or rates);
-    writes [gyro] only."""
-    _calibrate("gyro", imu, segments, lat, alt, out, rate, as_json)
+for _what, _doc in (
+        ("session", "Accelerometer and gyro calibration from a session (six statics + "
+                    "rotations or rate-table dwells)."),
+        ("accel", "Accelerometer calibration (six or more static positions); writes [accel] "
+                  "only."),
+        ("gyro", "Gyro calibration (bias and g-sensitivity from statics, K from rotations or "
+                 "rates); writes [gyro] only.")):
+    _calibrate_command(_what, _doc)
 
 
 @calibrate_app.command("apply")
