@@ -25,7 +25,8 @@ import numpy as np
 from numba import njit
 
 from .._earth_kernels import RATE, normal_gravity_nb, radii_of_curvature_nb
-from .._rotation_kernels import quat_from_rotvec_nb, quat_mult_nb, quat_normalize_nb
+from .._rotation_kernels import (mat_from_quat_nb, quat_from_rotvec_nb, quat_mult_nb,
+                                quat_normalize_nb)
 from ..mechanization._attitude_kernels import y_from_quat_nb
 
 
@@ -384,20 +385,8 @@ def _cross(a, b):
 
 @njit(cache=True)
 def _quat_mat(q):
-    """Normalised ``q`` (4,) and ``C_nb`` of it."""
-    nq = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
-    q0, q1, q2, q3 = q[0] / nq, q[1] / nq, q[2] / nq, q[3] / nq
-    c = np.empty((3, 3))
-    c[0, 0] = 1 - 2 * (q2 * q2 + q3 * q3)
-    c[0, 1] = 2 * (q1 * q2 - q0 * q3)
-    c[0, 2] = 2 * (q1 * q3 + q0 * q2)
-    c[1, 0] = 2 * (q1 * q2 + q0 * q3)
-    c[1, 1] = 1 - 2 * (q1 * q1 + q3 * q3)
-    c[1, 2] = 2 * (q2 * q3 - q0 * q1)
-    c[2, 0] = 2 * (q1 * q3 - q0 * q2)
-    c[2, 1] = 2 * (q2 * q3 + q0 * q1)
-    c[2, 2] = 1 - 2 * (q1 * q1 + q2 * q2)
-    return c
+    """``C_nb`` of the normalised ``q`` (4,)."""
+    return mat_from_quat_nb(quat_normalize_nb(q))
 
 
 @njit(cache=True)
