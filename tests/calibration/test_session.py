@@ -22,7 +22,7 @@ DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "imucal-
 CSV = DATA / "example_ferraris_session.csv"
 LIST = DATA / "example_ferraris_session_list.json"
 need_data = pytest.mark.skipif(not (CSV.exists() and LIST.exists()),
-                               reason="recorded imucal session not in /work/shared/data")
+                               reason=f"recorded imucal session not found at {DATA}")
 
 GYRO = TriadCalibration(
     "gyro", np.eye(3) + np.array([[2e-2, 1e-2, -6e-3], [-8e-3, -1.5e-2, 4e-3],
