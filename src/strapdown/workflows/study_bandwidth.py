@@ -1,0 +1,292 @@
+"""``strapdown study bandwidth`` and ``study quantization`` (thesis sec. 3.4, Fig. 3.3, 3.4).
+
+:func:`run_bandwidth_study` and :func:`run_quantization_study` return ``(result,
+figure)``; :func:`register` adds the two typer commands to the ``study`` app of the
+command line (``strapdown.cli`` calls it).
+"""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Optional, Sequence
+
+# pandas and the analysis modules (numba kernels, matplotlib) are imported inside the functions, so
+# that register() at command-line start-up costs only typer
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["run_bandwidth_study", "run_quantization_study", "tables_to_records", "register",
+           "BANDWIDTH_FREQS"]
+
+#: Default coning frequencies of the bandwidth study [Hz].
+BANDWIDTH_FREQS = (1, 2, 3, 5, 7, 10, 15, 20, 25, 30, 35, 40, 45, 50, 60, 70, 80, 100, 120, 150,
+                   200)
+#: Default cycle lengths of the quantization study [ms]
+#: (= :data:`strapdown.analysis.quantization.DEFAULT_CYCLES_MS`).
+DEFAULT_CYCLES_MS = (0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 7.5, 10.0, 15.0, 20.0)
+
+
+def tables_to_records(result: dict[str, Any]) -> dict[str, Any]:
+    """JSON-ready copy of a study result (DataFrames become lists of records)."""
+    import pandas as pd
+    return {k: (v.to_dict(orient="records") if isinstance(v, pd.DataFrame) else v)
+            for k, v in result.items()}
+
+
+def _gyro_description(g: Any) -> dict[str, Any]:
+    return g.describe() if hasattr(g, "describe") else {"label": repr(g)}
+
+
+def run_bandwidth_study(amplitudes_arcmin: Sequence[float] = (60.0, 10.0),
+                        freqs: Sequence[float] = BANDWIDTH_FREQS, gyro: Any = "thesis",
+                        rate: float = 4000.0, periods: int = 10, min_duration: float = 1.0,
+                        method: str = "rk4", samples_per_update: int = 2,
+                        workers: int | None = None, progress: bool = True
+                        ) -> tuple[dict[str, Any], "Figure"]:
+    """Thesis Fig. 3.3: drift of the modelled inertial frame versus coning frequency.
+
+    Parameters
+    ----------
+    amplitudes_arcmin
+        Cone half-angles [arcmin] (the thesis: 1° = 60′ and 10′).
+    freqs
+        Coning frequencies [Hz].
+    gyro
+        Gyro link: ``'thesis'`` (RVG-like oscillatory × correcting link, 40 Hz at 0.707,
+        peak 1.3), ``'ideal'``, ``'brickwall:F'``, ``'butter:F[:order]'``, a pair
+        ``(num, den)`` or a :class:`~strapdown.imu.model.TransferFunction`
+        (:func:`strapdown.analysis.bandwidth.make_gyro`).
+    rate
+        Nominal gyro sample rate [Hz] (adjusted per frequency to a whole number of
+        updates per period).
+    periods, min_duration
+        Each point spans ``max(periods, min_duration · f)`` whole coning periods.
+    method, samples_per_update
+        Quaternion integration method and gyro samples per update.
+
+    Returns
+    -------
+    result, figure
+        ``result``: ``fig_3_3`` (tidy table: amplitude, frequency, |H|, phase, simulated
+        drift, analytic law ``Ω(1-cosθ)(1-A²)``, exact linear-gyro law, undetected-cone
+        bound ``Ω(1-cosθ)``, algorithm residual with an ideal gyro; arcsec/s),
+        ``thesis`` (the thesis's quoted values beside ours, with the gain ``A`` that
+        the thesis value would imply under the analytic law), ``gyro``, ``resolution``,
+        ``runtime_s``.
+    """
+    from ..analysis.bandwidth import (ARCMIN, THESIS_FIG_3_3, bandwidth_drift,
+                                      bandwidth_drift_case, gyro_gain, make_gyro,
+                                      plot_bandwidth, undetected_cone_drift)
+    import pandas as pd
+    t0 = time.perf_counter()
+    g = make_gyro(gyro)
+    df = bandwidth_drift(amplitudes_arcmin, freqs, g, rate=rate, periods=periods,
+                         min_duration=min_duration, method=method,
+                         samples_per_update=samples_per_update, workers=workers,
+                         progress=progress)
+    rows = []
+    for th, f, d_thesis in THESIS_FIG_3_3:
+        ours = bandwidth_drift_case(th, f, g, rate=rate, periods=periods,
+                                    min_duration=min_duration, method=method,
+                                    samples_per_update=samples_per_update)
+        und = float(undetected_cone_drift(th, f)) / (math.pi / 180 / 3600)
+        # under the analytic law drift = U (1 - A²): the A the thesis's value implies
+        a_implied = math.sqrt(max(0.0, 1.0 - d_thesis / und))
+        rows.append({"amplitude_arcmin": th / ARCMIN, "freq": f, "thesis_drift": d_thesis,
+                     "drift": ours["drift"], "law": ours["law"], "exact": ours["exact"],
+                     "undetected": und, "gain": ours["gain"],
+                     "gain_implied_by_thesis": a_implied})
+    thesis = pd.DataFrame(rows)
+    h40, _ = gyro_gain(g, 40.0)
+    note = ("The thesis's RVG transfer function is known only by two numbers (0.707 at "
+            "40 Hz, peak 1.3); ours is the oscillatory x lead link fitted to them "
+            "(TransferFunction.thesis_gyro). For any linear link the drift at the coning "
+            "frequency depends only on |H|: at 10'/40 Hz |H| = 0.707 gives "
+            "Ω(1-cosθ)(1-A²) ≈ 110 arcsec/s, half the undetected-cone 219 arcsec/s; the "
+            "thesis's 10.8 arcsec/s corresponds to |H(40 Hz)| ≈ "
+            f"{thesis['gain_implied_by_thesis'].iloc[1]:.3f}, i.e. a gyro that passes 40 Hz "
+            "almost unattenuated, inconsistent with 0.707 at 40 Hz under this law. At 1°/1 Hz "
+            "our link's resonant rise (|H| = "
+            f"{thesis['gain'].iloc[0]:.5f} > 1) gives a negative (leading) drift of "
+            f"{abs(thesis['drift'].iloc[0]):.3g} arcsec/s; the thesis's 0.006 arcsec/s needs "
+            f"||H(1 Hz)| - 1| ≈ {abs(1 - thesis['gain_implied_by_thesis'].iloc[0]):.1e}, a "
+            "flatter low-frequency response than any second-order link with a 1.3 peak near "
+            "20 Hz.")
+    resolution = {"amplitudes_arcmin": [float(a) for a in amplitudes_arcmin],
+                  "freqs_hz": [float(f) for f in freqs], "points": int(len(df)),
+                  "gyro_rate_hz": float(rate), "periods": int(periods),
+                  "min_duration_s": float(min_duration), "representation": "quaternion",
+                  "method": method, "samples_per_update": int(samples_per_update),
+                  "gyro_data": "exact steady-state filtered increments (closed form)"}
+    fig = plot_bandwidth(df)
+    result = {"gyro": _gyro_description(g), "gain_40hz": abs(h40), "resolution": resolution,
+              "fig_3_3": df, "thesis": thesis, "note": note,
+              "runtime_s": time.perf_counter() - t0}
+    return result, fig
+
+
+def run_quantization_study(lsbs_arcsec: Sequence[float] = (0.0, 0.01, 0.1, 1.0, 5.0),
+                           cycles_ms: Sequence[float] = DEFAULT_CYCLES_MS,
+                           amplitude_deg: float = 1.0, freq: float = 1.0, periods: int = 20,
+                           runs: int = 4, seed: int = 0, carry: Sequence[bool] = (False, True),
+                           method: str = "kutta3", samples_per_update: int = 1,
+                           workers: int | None = None, progress: bool = True
+                           ) -> tuple[dict[str, Any], "Figure"]:
+    """Thesis Fig. 3.4: drift from level quantization versus cycle length.
+
+    Quaternion attitude by the 3rd-order method (``kutta3``) from the gyro increments
+    read once per cycle, coning 1°/1 Hz, for each LSB, with a quantizer that rounds
+    each reading and loses the remainder (``carry=False``, the behaviour the thesis
+    describes: the drift is largest when the LSB is comparable with the increment per
+    cycle and falls as the cycle lengthens) and with residual carry (``carry=True``, a
+    real integrating gyro; Monte Carlo over the initial residual, ``runs`` seeds).
+
+    Returns
+    -------
+    result, figure
+        ``result``: ``fig_3_4`` (summary per carry/LSB/cycle), ``runs`` (every run),
+        ``resolution``, ``runtime_s``.
+    """
+    from ..analysis.quantization import plot_quantization, quantization_drift
+    t0 = time.perf_counter()
+    runs_df, summary = quantization_drift(lsbs_arcsec, cycles_ms, amplitude_deg, freq,
+                                          periods, runs, seed, carry, method=method,
+                                          samples_per_update=samples_per_update,
+                                          workers=workers, progress=progress)
+    resolution = {"lsbs_arcsec": [float(x) for x in lsbs_arcsec],
+                  "cycles_ms": [float(c) for c in cycles_ms],
+                  "coning": {"amplitude_deg": amplitude_deg, "freq_hz": freq},
+                  "periods": int(periods), "runs_with_carry": int(runs), "seed": seed,
+                  "points": int(len(runs_df)), "representation": "quaternion",
+                  "method": method, "samples_per_update": int(samples_per_update)}
+    fig = plot_quantization(summary)
+    result = {"resolution": resolution, "fig_3_4": summary, "runs": runs_df,
+              "runtime_s": time.perf_counter() - t0}
+    return result, fig
+
+
+def _floats(text: str, name: str) -> list[float]:
+    try:
+        vals = [float(s) for s in text.split(",") if s.strip()]
+    except ValueError:
+        raise ValueError(f"{name}: expected comma-separated numbers, got {text!r}") from None
+    if not vals:
+        raise ValueError(f"{name}: at least one value is needed")
+    return vals
+
+
+def register(study_app: Any) -> None:
+    """Add the commands ``bandwidth`` and ``quantization`` to the typer app ``study_app``."""
+    import typer
+
+    @study_app.command("bandwidth")
+    def study_bandwidth(
+        amplitudes: str = typer.Option("60,10", "--amplitudes",
+                                       help="Comma-separated cone half-angles [arcmin]."),
+        freqs: str = typer.Option(",".join(str(f) for f in BANDWIDTH_FREQS), "--freqs",
+                                  help="Comma-separated coning frequencies [Hz]."),
+        gyro: str = typer.Option("thesis", "--gyro",
+                                 help="thesis | ideal | brickwall:F | butter:F[:order]"),
+        num: Optional[str] = typer.Option(None, "--num", help="Transfer function numerator, "
+                                          "highest power of s first (s in rad/s); with --den "
+                                          "it replaces --gyro."),
+        den: Optional[str] = typer.Option(None, "--den", help="Transfer function "
+                                          "denominator, highest power first."),
+        rate: float = typer.Option(4000.0, "--rate", help="Gyro sample rate [Hz]."),
+        periods: int = typer.Option(10, "--periods", help="Minimum whole coning periods."),
+        min_duration: float = typer.Option(1.0, "--min-duration",
+                                           help="Minimum simulated time per point [s]."),
+        method: str = typer.Option("rk4", "--method", help="Quaternion integration method."),
+        samples: int = typer.Option(2, "--samples", help="Gyro samples per attitude update."),
+        workers: Optional[int] = typer.Option(None, "--workers",
+                                              help="Processes (default: all cores)."),
+        as_json: bool = typer.Option(False, "--json", help="Print the tables as JSON."),
+        plot: Optional[Path] = typer.Option(None, "--plot", help="Write the figure to this PNG."),
+        out: Optional[Path] = typer.Option(None, "--out", help="Write the table to this CSV."),
+    ) -> None:
+        """Drift of the modelled inertial frame from the limited gyro bandwidth versus
+        coning frequency (thesis Fig. 3.3), with the analytic law and the undetected-cone
+        bound."""
+        from ..cli import _emit_json, _fail, console
+        try:
+            g: Any = gyro
+            if (num is None) != (den is None):
+                raise ValueError("--num and --den must be given together")
+            if num is not None:
+                g = (tuple(_floats(num, "--num")), tuple(_floats(den, "--den")))
+            result, fig = run_bandwidth_study(_floats(amplitudes, "--amplitudes"),
+                                              _floats(freqs, "--freqs"), g, rate, periods,
+                                              min_duration, method, samples, workers,
+                                              progress=not as_json)
+        except ValueError as exc:
+            _fail(exc)
+        if out is not None:
+            result["fig_3_3"].to_csv(out, index=False)
+        if plot is not None:
+            fig.savefig(plot, dpi=110)
+        if as_json:
+            _emit_json(tables_to_records(result))
+            return
+        console.print(f"gyro: {result['gyro'].get('label', '')}", markup=False)
+        console.print(f"resolution: {result['resolution']}", markup=False)
+        cols = ["amplitude_arcmin", "freq", "gain", "phase_deg", "drift", "law", "exact",
+                "undetected", "residual"]
+        console.print("Fig. 3.3 — drift [arcsec/s] (+ = lag):", markup=False)
+        console.print(result["fig_3_3"][cols].to_string(index=False), 
+                      markup=False, soft_wrap=True)
+        console.print("thesis values beside ours [arcsec/s]:", markup=False)
+        console.print(result["thesis"].to_string(index=False), 
+                      markup=False, soft_wrap=True)
+        console.print(result["note"], markup=False)
+        console.print(f"runtime {result['runtime_s']:.1f} s", markup=False)
+
+    @study_app.command("quantization")
+    def study_quantization(
+        lsbs: str = typer.Option("0,0.01,0.1,1,5", "--lsbs",
+                                 help="Comma-separated gyro output quanta [arcsec]."),
+        cycles: str = typer.Option(",".join(f"{c:g}" for c in DEFAULT_CYCLES_MS), "--cycles",
+                                   help="Comma-separated cycle lengths [ms]."),
+        amplitude: float = typer.Option(1.0, "--amplitude", help="Cone half-angle [deg]."),
+        freq: float = typer.Option(1.0, "--freq", help="Coning frequency [Hz]."),
+        periods: int = typer.Option(20, "--periods", help="Whole coning periods per run."),
+        runs: int = typer.Option(4, "--runs", help="Monte Carlo runs (random initial "
+                                 "residual) per point with residual carry."),
+        seed: int = typer.Option(0, "--seed", help="Root seed of the Monte Carlo runs."),
+        carry: str = typer.Option("both", "--carry", help="both | yes | no: quantizer with "
+                                  "residual carry, without, or both."),
+        method: str = typer.Option("kutta3", "--method", help="Quaternion integration method."),
+        samples: int = typer.Option(1, "--samples", help="Gyro readings per cycle."),
+        workers: Optional[int] = typer.Option(None, "--workers",
+                                              help="Processes (default: all cores)."),
+        as_json: bool = typer.Option(False, "--json", help="Print the tables as JSON."),
+        plot: Optional[Path] = typer.Option(None, "--plot", help="Write the figure to this PNG."),
+        out: Optional[Path] = typer.Option(None, "--out", help="Write the summary to this CSV."),
+    ) -> None:
+        """Drift of the modelled inertial frame from level quantization of the gyro
+        output versus cycle length for several LSBs (thesis Fig. 3.4)."""
+        from ..cli import _emit_json, _fail, console
+        try:
+            kinds = {"both": (False, True), "yes": (True,), "no": (False,)}.get(carry)
+            if kinds is None:
+                raise ValueError(f"--carry must be both, yes or no, got {carry!r}")
+            result, fig = run_quantization_study(_floats(lsbs, "--lsbs"),
+                                                 _floats(cycles, "--cycles"), amplitude, freq,
+                                                 periods, runs, seed, kinds, method, samples,
+                                                 workers, progress=not as_json)
+        except ValueError as exc:
+            _fail(exc)
+        if out is not None:
+            result["fig_3_4"].to_csv(out, index=False)
+        if plot is not None:
+            fig.savefig(plot, dpi=110)
+        if as_json:
+            _emit_json(tables_to_records({k: v for k, v in result.items() if k != "runs"}))
+            return
+        console.print(f"resolution: {result['resolution']}", markup=False)
+        cols = ["carry", "lsb_arcsec", "cycle_ms", "drift_mean", "drift_min", "drift_max",
+                "quantization_drift_mean", "residual", "increment_arcsec", "runs"]
+        console.print("Fig. 3.4 — drift [arcsec/s]:", markup=False)
+        console.print(result["fig_3_4"][cols].to_string(index=False), 
+                      markup=False, soft_wrap=True)
+        console.print(f"runtime {result['runtime_s']:.1f} s", markup=False)
