@@ -261,3 +261,14 @@ def test_help_keeps_units_in_brackets():
     assert res.exit_code == 0 and "[s]" in res.output
     res = runner.invoke(app, ["navigate", "--help"])
     assert "[deg, m, m/s, deg]" in " ".join(res.output.split())
+
+
+def test_design_studies_are_registered():
+    """The studies defined in their workflow modules are commands of `strapdown study`."""
+    res = runner.invoke(app, ["study", "--help"])
+    for name in ("integration", "damping", "bandwidth", "quantization", "wordlength", "methods",
+                 "requirements"):
+        assert name in res.output
+    res = runner.invoke(app, ["study", "requirements", "--no-verify", "--json"])
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["feasible"] in (True, 1.0)

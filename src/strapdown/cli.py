@@ -597,6 +597,16 @@ def calibrate_apply_cmd(
                       f" -> {out}")
 
 
+# design studies of the improved computer (thesis 3.4), defined in their workflow modules
+# (light to import: the numerical modules load when a study runs)
+from .workflows import study_bandwidth as _study_bandwidth  # noqa: E402
+from .workflows import study_requirements as _study_requirements  # noqa: E402
+from .workflows import study_wordlength as _study_wordlength  # noqa: E402
+
+for _study in (_study_bandwidth, _study_wordlength, _study_requirements):
+    _study.register(study_app)
+
+
 def main() -> None:  # pragma: no cover
     app()
 

@@ -72,7 +72,7 @@ Ignagni, J. Guidance 13(2) 1990 and 21(3) 1998.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 from typing import Any, Callable
 
 import numpy as np

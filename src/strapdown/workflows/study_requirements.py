@@ -10,24 +10,30 @@ about 2–5 s on 2 cores.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Optional
+from typing import TYPE_CHECKING, Any, Optional
 
-import numpy as np
-import pandas as pd
-from matplotlib.figure import Figure
+if TYPE_CHECKING:   # the numerical modules load only when a study runs (fast CLI start)
+    from matplotlib.figure import Figure
 
-from ..analysis.requirements import (Criterion, MotionClass, synthesize_requirements,
-                                     verify_requirements)
+    from ..analysis.requirements import Criterion, MotionClass
 
 __all__ = ["run_requirements_study", "register"]
 
 
-def run_requirements_study(criterion: Criterion = Criterion(),
-                           motion: MotionClass = MotionClass(),
+def run_requirements_study(criterion: Criterion | None = None,
+                           motion: MotionClass | None = None,
                            verify: bool = True) -> tuple[dict[str, Any], Figure]:
     """Synthesize, verify and plot. Returns ``(result, figure)``; ``result`` holds the
     tables ``requirements``, ``cycle_by_order``, ``verification`` (DataFrames) and
-    scalars (totals, margins, ``verified``)."""
+    scalars (totals, margins, ``verified``). Defaults: the thesis criterion and motion class
+    (:class:`~strapdown.analysis.requirements.Criterion`, ``MotionClass``)."""
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    from ..analysis.requirements import (Criterion, MotionClass, synthesize_requirements,
+                                         verify_requirements)
+    criterion = Criterion() if criterion is None else criterion
+    motion = MotionClass() if motion is None else motion
     res = synthesize_requirements(criterion, motion)
     out: dict[str, Any] = {"requirements": res["table"], "cycle_by_order": res["cycle_by_order"],
                            "design": res["design"],
@@ -54,6 +60,7 @@ def run_requirements_study(criterion: Criterion = Criterion(),
 
 
 def _records(result: dict[str, Any]) -> dict[str, Any]:
+    import pandas as pd
     return {k: (v.to_dict(orient="records") if isinstance(v, pd.DataFrame) else v)
             for k, v in result.items()}
 
@@ -85,7 +92,10 @@ def register(study_app) -> None:
     ) -> None:
         """Permissible sensor and computer parameters for an accuracy criterion, with
         margins, verified by simulation (thesis sec. 3.4)."""
+        import pandas as pd
         from rich.console import Console
+
+        from ..analysis.requirements import Criterion, MotionClass
         try:
             crit = Criterion(drift, accel, averaging_time, allocation, quantization_model)
             mot = MotionClass(rate_max_deg_s=rate_max, accel_max_g=accel_max, f_hi=f_hi,
