@@ -117,7 +117,7 @@ available precision", Numer. Math. 18, 1971.
 from __future__ import annotations
 
 import math
-from typing import Iterable, Sequence
+from typing import Any, Iterable, Sequence
 
 import numpy as np
 import pandas as pd
@@ -438,7 +438,8 @@ def wordlength_drift(cycles: Iterable[float], bits: Iterable[int],
                      half_angle: float = math.radians(1.0),
                      freqs: Sequence[float] = (2.0, 5.0, 10.0),
                      phases: Sequence[float] = (0.0, 2.1, 4.2), duration: float = 2.0,
-                     n_inner: int = 10, frac_bits: int | None = None) -> pd.DataFrame:
+                     n_inner: int = 10, frac_bits: int | None = None,
+                     workers: int | None = 1, progress: bool = False) -> pd.DataFrame:
     r"""Mean drift over a coning class versus cycle length and word length.
 
     Parameters
@@ -461,6 +462,9 @@ def wordlength_drift(cycles: Iterable[float], bits: Iterable[int],
         Rotation-vector minor steps i per quaternion step.
     frac_bits
         Fixed point: fraction bits (default N - 2).
+    workers, progress
+        The (algorithm, cycle) cases run through :func:`strapdown.analysis.sweep.run_sweep`
+        (``workers=None``: all local cores).
 
     Returns
     -------
@@ -482,29 +486,41 @@ def wordlength_drift(cycles: Iterable[float], bits: Iterable[int],
     members = [(f, p) for f in freqs for p in phases]
     if not members:
         raise ValueError("the motion class is empty (freqs and phases)")
+    from functools import partial
+
+    from .sweep import run_sweep
+    case = partial(_drift_case, bits=bits, arithmetic=arithmetic, half_angle=half_angle,
+                   members=members, duration=duration, n_inner=n_inner, frac_bits=frac_bits)
+    cases = [{"alg": alg, "h": h} for alg in algorithms for h in cycles]
+    df = run_sweep(case, cases, workers=workers, progress=progress,
+                   description="word length")
+    return df[["algorithm", "arithmetic", "bits", "cycle", "quat_step", "total", "methodical",
+               "computational"]].reset_index(drop=True)
+
+
+def _drift_case(alg: str, h: float, bits: list[int], arithmetic: str, half_angle: float,
+                members: list[tuple[float, float]], duration: float, n_inner: int,
+                frac_bits: int | None) -> list[dict[str, Any]]:
+    """The rows of :func:`wordlength_drift` for one algorithm and cycle (one sweep case)."""
+    per = 1 if alg == "quaternion" else int(n_inner)
+    n_q = max(1, int(round(duration / (per * h))))
+    t_run = n_q * per * h
+    ref = [run_algorithm(alg, h, duration, half_angle, f, p, "float64", 53, n_inner=n_inner)
+           for f, p in members]
+    meth = np.mean([_angle(q, qt) for q, qt in ref]) / t_run / ARCSEC
     rows = []
-    for alg in algorithms:
-        per = 1 if alg == "quaternion" else int(n_inner)
-        for h in cycles:
-            n_q = max(1, int(round(duration / (per * h))))
-            t_run = n_q * per * h
-            ref = [run_algorithm(alg, h, duration, half_angle, f, p, "float64", 53,
-                                 n_inner=n_inner) for f, p in members]
-            meth = np.mean([_angle(q, qt) for q, qt in ref]) / t_run / ARCSEC
-            for n in bits:
-                tot, comp = [], []
-                for (f, p), (q64, qt) in zip(members, ref):
-                    q, _ = run_algorithm(alg, h, duration, half_angle, f, p, arithmetic, n,
-                                         frac_bits, n_inner)
-                    tot.append(_angle(q, qt))
-                    comp.append(_angle(q, q64))
-                rows.append({"algorithm": alg, "arithmetic": arithmetic, "bits": n, "cycle": h,
-                             "quat_step": per * h,
-                             "total": float(np.mean(tot)) / t_run / ARCSEC,
-                             "methodical": float(meth),
-                             "computational": float(np.mean(comp)) / t_run / ARCSEC})
-    return pd.DataFrame(rows, columns=["algorithm", "arithmetic", "bits", "cycle", "quat_step",
-                                       "total", "methodical", "computational"])
+    for n in bits:
+        tot, comp = [], []
+        for (f, p), (q64, qt) in zip(members, ref):
+            q, _ = run_algorithm(alg, h, duration, half_angle, f, p, arithmetic, n, frac_bits,
+                                 n_inner)
+            tot.append(_angle(q, qt))
+            comp.append(_angle(q, q64))
+        rows.append({"algorithm": alg, "arithmetic": arithmetic, "bits": n, "cycle": h,
+                     "quat_step": per * h, "total": float(np.mean(tot)) / t_run / ARCSEC,
+                     "methodical": float(meth),
+                     "computational": float(np.mean(comp)) / t_run / ARCSEC})
+    return rows
 
 
 def drift_minima(df: pd.DataFrame) -> pd.DataFrame:

@@ -30,8 +30,12 @@ def run_wordlength_study(cycles: Sequence[float] = WORDLENGTH_DEFAULT_CYCLES,
                          freqs: Sequence[float] = (2.0, 5.0, 10.0),
                          phases: Sequence[float] = (0.0, 2.1, 4.2), duration: float = 4.0,
                          n_inner: int = 10, frac_bits: int | None = None,
-                         required: float = 0.01) -> tuple[dict[str, Any], Figure]:
+                         required: float = 0.01, workers: int | None = None,
+                         progress: bool = False) -> tuple[dict[str, Any], Figure]:
     """Total/methodical/computational drift vs cycle and word length; minima and optimum.
+
+    The (algorithm, cycle) cases run through :func:`strapdown.analysis.sweep.run_sweep` on
+    ``workers`` processes (None: all local cores) with a progress bar if ``progress``.
 
     See :func:`strapdown.analysis.wordlength.wordlength_drift` for the parameters
     (``half_angle_deg`` in degrees). ``required`` [arcsec/s] is the drift the optimal
@@ -50,7 +54,8 @@ def run_wordlength_study(cycles: Sequence[float] = WORDLENGTH_DEFAULT_CYCLES,
     from ..analysis import wordlength as wl
     t0 = time.perf_counter()
     df = wl.wordlength_drift(cycles, bits, wl.ALGORITHMS, arithmetic, math.radians(half_angle_deg),
-                             freqs, phases, duration, n_inner, frac_bits)
+                             freqs, phases, duration, n_inner, frac_bits, workers=workers,
+                             progress=progress)
     minima = wl.drift_minima(df)
     optimum = wl.optimal_pair(minima, required)
     scaling = wl.bits_scaling(df)
@@ -160,7 +165,8 @@ def register(study_app) -> None:
             result, fig = run_wordlength_study(
                 _floats(cycles), [int(b) for b in bits.split(",") if b.strip()], arithmetic,
                 half_angle, _floats(freqs), duration=duration, n_inner=n_inner,
-                frac_bits=frac_bits, required=required)
+                frac_bits=frac_bits, required=required, workers=None,
+                progress=not as_json)
         except ValueError as exc:
             cli._fail(exc)
         if out is not None:
