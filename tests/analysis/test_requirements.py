@@ -1,7 +1,6 @@
 """Tests of the requirement synthesis (strapdown.analysis.requirements)."""
 import math
 
-import numpy as np
 import pytest
 
 from strapdown.analysis import requirements as rq

@@ -28,7 +28,6 @@ from ..estimation.zupt import detect_standstill, standstill_epochs
 from ..io._csv import CsvTable, write_csv_atomic
 from ..io.gnss_csv import (SIGMA_COLUMNS, SIGMA_VELOCITY_COLUMNS, VELOCITY_COLUMNS,
                            StaleEpochWarning, read_gnss)
-from ..io.imu_csv import read_imu
 from ..io.odometer_csv import read_odometer
 from ..io.trajectory_csv import parse_init, read_trajectory, write_trajectory
 from ..mechanization.navigator import (PVA_COLUMNS, TRAJECTORY_COLUMNS, Navigator,
