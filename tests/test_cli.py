@@ -272,3 +272,11 @@ def test_design_studies_are_registered():
     res = runner.invoke(app, ["study", "requirements", "--no-verify", "--json"])
     assert res.exit_code == 0, res.output
     assert json.loads(res.stdout)["feasible"] in (True, 1.0)
+
+
+def test_json_is_strict_nan_becomes_null():
+    """A peak ratio undefined on a short run is null, not NaN (json.loads(strict) accepts it)."""
+    res = runner.invoke(app, ["study", "damping", "--duration", "3000", "--json"])
+    assert res.exit_code == 0, res.output
+    assert "NaN" not in res.stdout
+    json.loads(res.stdout, parse_constant=lambda c: (_ for _ in ()).throw(ValueError(c)))

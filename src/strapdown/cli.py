@@ -7,6 +7,7 @@ was expected on bad input.
 from __future__ import annotations
 
 import json
+import math
 import sys
 from enum import Enum
 from pathlib import Path
@@ -57,7 +58,21 @@ def _fail(exc: Exception) -> None:
 
 
 def _emit_json(obj: Any) -> None:
-    sys.stdout.write(json.dumps(obj, default=_json_default) + "\n")
+    """One strict JSON object on stdout: NaN and infinities (undefined or unbounded values,
+    e.g. a peak ratio with fewer than two peaks) become null."""
+    text = json.dumps(_finite(json.loads(json.dumps(obj, default=_json_default))),
+                      allow_nan=False)
+    sys.stdout.write(text + "\n")
+
+
+def _finite(o: Any) -> Any:
+    if isinstance(o, float):
+        return o if math.isfinite(o) else None
+    if isinstance(o, dict):
+        return {k: _finite(v) for k, v in o.items()}
+    if isinstance(o, list):
+        return [_finite(v) for v in o]
+    return o
 
 
 def _json_default(o: Any):

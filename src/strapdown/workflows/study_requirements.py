@@ -114,9 +114,8 @@ def register(study_app) -> None:
         if plot is not None:
             fig.savefig(plot, dpi=110)
         if as_json:
-            import json
-            import sys
-            sys.stdout.write(json.dumps(_records(result), default=float) + "\n")
+            from ..cli import _emit_json      # the CLI's strict JSON (numpy types, NaN -> null)
+            _emit_json(_records(result))
             return
         con = Console()
         con.print(result["requirements"].to_string(index=False), markup=False)
