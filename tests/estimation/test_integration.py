@@ -241,19 +241,29 @@ def test_bad_gnss_input(drive, nominal, case):
 
 
 def test_covariance_repair_is_reported_not_silent(drive, nominal):
-    """GNSS σ of 1 nm (a units mistake): the adaptive filter's covariance loses positive
-    definiteness; each repair is counted in ``diagnostics``, one RuntimeWarning says so,
-    and the solution stays finite."""
+    """GNSS σ of 1 nm (a units mistake), no gate: the adaptive filter's covariance loses
+    positive definiteness. Either each repair is counted in ``diagnostics``, one
+    RuntimeWarning says so and the solution stays finite, or — where the adaptation has
+    inflated Q past float range (it depends on the BLAS: seen on a fresh CI machine, and
+    here with σ = 10 µm) — FilterDivergenceError says where; never a silent NaN solution."""
+    from strapdown.estimation.filters import FilterDivergenceError
     imu, gnss, _, _, _ = nominal
     g = gnss.loc[:99.0].copy()
     g[["sigma_n", "sigma_e", "sigma_d", "sigma_vn", "sigma_ve", "sigma_vd"]] = 1e-9
     imu = tuple(x[:100 * int(RATE)] for x in imu)
     cfg = IntegrationConfig(**{**CFG.__dict__, "filter": "adaptive", "gate_probability": None})
-    with pytest.warns(RuntimeWarning, match="covariance repair") as rec:
-        res = integrate(imu, g, drive["pva"], cfg)
-    assert len([w for w in rec if "covariance repair" in str(w.message)]) == 1
-    assert res.diagnostics["covariance_repairs"] > 10
-    assert np.isfinite(res.epochs.to_numpy()).all()
+    import warnings
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        try:
+            res = integrate(imu, g, drive["pva"], cfg)
+        except FilterDivergenceError as exc:
+            res = None
+            assert "non-finite" in str(exc) and "AdaptiveKalmanFilter" in str(exc)
+    if res is not None:
+        assert len([w for w in rec if "covariance repair" in str(w.message)]) == 1
+        assert res.diagnostics["covariance_repairs"] > 10
+        assert np.isfinite(res.epochs.to_numpy()).all()
     clean = integrate(imu, gnss.loc[:99.0], drive["pva"], CFG)
     assert clean.diagnostics["covariance_repairs"] == 0 and not clean.diagnostics["warnings"]
 
