@@ -31,6 +31,7 @@ Configuration TOML
     [detector]
     pfa = 1e-6                  # false-alarm probability per test
     window = 10                 # samples averaged by the parity test
+    test = "both"               # energy | mean (bias GLR) | both (each at pfa / 2)
 
     [navigator]                 # optional, NavigatorConfig options
     coning_samples = 2
@@ -85,7 +86,8 @@ _SCHEMA: dict[str, Any] = {
     "gyro_block": _block_schema("gyro"),
     "accel_block": _block_schema("accel"),
     "detector": {"pfa": Spec(type=float, default=1e-6, min=1e-300, max=0.5),
-                 "window": Spec(type=int, default=10, min=1)},
+                 "window": Spec(type=int, default=10, min=1),
+                 "test": Spec(type=str, default="both", choices=("energy", "mean", "both"))},
     "navigator": Spec(type=dict, default=None),
 }
 
@@ -99,15 +101,16 @@ class DiagnoseConfig:
         ``{"gyro": RedundantBlock, "accel": RedundantBlock}``.
     sigma : dict
         Noise σ of one sensor's increment per block [rad], [m/s].
-    pfa, window
-        Detector options.
+    pfa, window, test
+        Parity detector options (:class:`~strapdown.diagnostics.parity.ParityDetector`).
     navigator : NavigatorConfig
     """
 
     def __init__(self, blocks: dict[str, Any], sigma: dict[str, float], pfa: float,
-                 window: int, navigator: NavigatorConfig, source: str | None = None) -> None:
+                 window: int, navigator: NavigatorConfig, source: str | None = None,
+                 test: str = "both") -> None:
         self.blocks, self.sigma = blocks, sigma
-        self.pfa, self.window = float(pfa), int(window)
+        self.pfa, self.window, self.test = float(pfa), int(window), str(test)
         self.navigator, self.source = navigator, source
 
 
@@ -179,7 +182,7 @@ def load_diagnose_config(path: str | Path) -> DiagnoseConfig:
     sigma = {n: float(cfg[f"{n}_block"]["sigma"]) for n in BLOCK_NAMES}
     nav = NavigatorConfig.from_mapping(cfg["navigator"] or {}, source=source)
     return DiagnoseConfig(blocks, sigma, cfg["detector"]["pfa"], cfg["detector"]["window"],
-                          nav, source)
+                          nav, source, cfg["detector"]["test"])
 
 
 def _numbered(names: Sequence[str], prefix: str) -> list[int]:
@@ -283,7 +286,8 @@ def make_detector(kind: str, block: Any, cfg: DiagnoseConfig, name: str,
         if model is not None:
             raise InputError("--model applies to --detector learned only", file="--model")
         from ..diagnostics.parity import ParityDetector
-        return ParityDetector(block, cfg.sigma[name], pfa=cfg.pfa, window=cfg.window)
+        return ParityDetector(block, cfg.sigma[name], pfa=cfg.pfa, window=cfg.window,
+                              test=cfg.test)
     if kind == "learned":
         if model is None:
             raise InputError("--detector learned needs --model FILE (a trained detector)",
