@@ -62,11 +62,13 @@ def scenario():
     dets = (ParityDetector(bg, SIG_G, pfa=1e-6, window=10),
             ParityDetector(ba, SIG_A, pfa=1e-6, window=10))
     pva = prof.pva()
+    # a 100 deg/h bias (1.3 sigma per increment) on the same gyro, for the bias-GLR test
+    gm_small = inject(t, gm, [Fault("bias", 1, T_FAULT, np.radians(100 / 3600) / RATE)], rng)
     clean = navigate_redundant(t, gm, am, bg, ba, pva, *dets)
     switched = navigate_redundant(t, gmf, am, bg, ba, pva, *dets)
     stuck = navigate_redundant(t, gmf, am, bg, ba, pva, *dets, switchover=False)
     return dict(t=t, truth=truth, clean=clean, switched=switched, stuck=stuck, bg=bg, gm=gm,
-                inc=inc)
+                inc=inc, am=am, ba=ba, pva=pva, gm_small=gm_small)
 
 
 def test_switchover_keeps_fault_free_accuracy(scenario):
@@ -138,3 +140,23 @@ def test_shape_mismatch_is_an_error(scenario):
     with pytest.raises(ValueError, match="6-sensor"):
         navigate_redundant(t, np.zeros((10, 5)), np.zeros((10, 6)), bg, bg,
                            scenario["clean"].trajectory.iloc[0])
+
+
+def test_small_bias_needs_the_bias_glr(scenario):
+    """100 deg/h on one gyro (1.3 sigma per increment): the energy test (window 10) alarms
+    ~59 s late (4.3 km at 600 s, measured); the bias GLR (test="both", window 100) alarms at
+    300.8 s, excludes at 301.3 s and stays within 10 % of the fault-free error (411 m vs 382 m)."""
+    s = scenario
+    dets = (ParityDetector(s["bg"], SIG_G, pfa=1e-6, window=100, test="both"),
+            ParityDetector(s["ba"], SIG_A, pfa=1e-6, window=100, test="both"))
+    clean = navigate_redundant(s["t"], s["gm"], s["am"], s["bg"], s["ba"], s["pva"], *dets)
+    res = navigate_redundant(s["t"], s["gm_small"], s["am"], s["bg"], s["ba"], s["pva"], *dets)
+    ex = res.exclusions[res.exclusions["event"] == "excluded"]
+    assert len(ex) == 1 and ex["sensor"].iloc[0] == 1 and ex["block"].iloc[0] == "gyro"
+    assert T_FAULT < ex["t"].iloc[0] < T_FAULT + 3.0
+
+    def h_end(r):
+        tr = r.trajectory
+        e = trajectory_errors(tr, s["truth"].reindex(tr.index, method="nearest"))
+        return float(np.hypot(e["north"].iloc[-1], e["east"].iloc[-1]))
+    assert h_end(res) < 1.1 * h_end(clean)
