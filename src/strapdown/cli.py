@@ -319,6 +319,55 @@ def simulate(
 
 
 @app.command()
+def budget(
+    scenario: Path = typer.Argument(..., help="Scenario TOML (strapdown simulate format)."),
+    duration: Optional[float] = typer.Option(None, "--duration", help="Analysis span [s] "
+                                             "(default: the whole trajectory)."),
+    criterion_position: float = typer.Option(100.0, "--criterion-position", help="Required "
+                                             "final horizontal position sigma [m]."),
+    dt: float = typer.Option(1.0, "--dt", help="Covariance step [s]."),
+    as_json: bool = typer.Option(False, "--json", help="Print the budget as JSON."),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Stacked variance plot (PNG)."),
+) -> None:
+    """Free-inertial error budget of the scenario's IMU by covariance analysis, and the
+    permissible sensor errors for a final horizontal position requirement."""
+    from .analysis.budget import error_budget, permissible_errors, plot_budget
+    from .workflows.simulate import load_scenario
+    try:
+        sc = load_scenario(scenario)
+        if sc.imu_model is None:
+            raise InputError("the scenario has no [imu] table", file=str(scenario))
+        table, resp = error_budget(sc.profile, sc.imu_model, dt, duration=duration,
+                                   return_responses=True)
+        perm = permissible_errors(sc.profile, sc.imu_model, criterion_position, dt,
+                                  duration=duration)
+        if plot is not None:
+            plot_budget(resp, str(plot))
+    except (InputError, ValueError, OSError) as exc:
+        _fail(exc)
+    t_end = float(resp["total"].index[-1])
+    if as_json:
+        _emit_json({"t_final": t_end, "budget": table.reset_index().to_dict("records"),
+                    "criterion_position": criterion_position,
+                    "permissible": perm.reset_index().to_dict("records")})
+        return
+    tb = Table(title=f"error budget at t = {t_end:g} s (free inertial)")
+    for c in ("source", "sigma_pos_h [m]", "sigma_att [deg]", "share_pos", "share_att"):
+        tb.add_column(c)
+    for name, r in table.iterrows():
+        tb.add_row(name, f"{r.sigma_pos_h:.4g}", f"{math.degrees(r.sigma_att):.4g}",
+                   f"{r.share_pos:.3f}", f"{r.share_att:.3f}")
+    console.print(tb)
+    tp = Table(title=f"permissible sigma (SI) for sigma_h <= {criterion_position:g} m, "
+               "equal shares")
+    for c in ("source", "given", "permissible", "given/permissible"):
+        tp.add_column(c)
+    for name, r in perm.iterrows():
+        tp.add_row(name, f"{r.given:.4g}", f"{r.permissible:.4g}", f"{r.ratio:.3g}")
+    console.print(tp)
+
+
+@app.command()
 def allan(
     file: Path = typer.Argument(..., help="IMU CSV (rates or increments)."),
     rate: Optional[float] = typer.Option(None, "--rate", help="Sample rate [Hz] (default: from t)."),

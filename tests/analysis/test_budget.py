@@ -1,0 +1,94 @@
+"""Error budget, permissible errors and the ``strapdown budget`` command."""
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from strapdown.analysis.budget import error_budget, permissible_errors, plot_budget
+from strapdown.analysis.covariance import ErrorSources, covariance_analysis
+from strapdown.cli import app
+from strapdown.motion.profile import Profile
+
+SRC = ErrorSources(gyro_bias=1e-5, accel_bias=1e-3, gyro_rw=1e-6, arw=1e-4, vrw=1e-3,
+                   gyro_scale=1e-3, accel_scale=1e-3)
+
+
+@pytest.fixture(scope="module")
+def profile():
+    return Profile.from_config({
+        "start": {"lat": "45 deg", "lon": "10 deg", "alt": "100 m"},
+        "segments": [{"type": "hold", "duration": "10 s"},
+                     {"type": "accelerate", "speed": "10 m/s", "duration": "10 s"},
+                     {"type": "turn", "angle": "90 deg", "radius": "50 m"},
+                     {"type": "cruise", "duration": "40 s"}]})
+
+
+def test_shares_sum_to_one_and_match_source_only(profile, tmp_path):
+    table, resp = error_budget(profile, SRC, 1.0, return_responses=True)
+    parts = table.drop("total")
+    assert parts.share_pos.sum() == pytest.approx(1.0, rel=1e-9)
+    assert parts.share_att.sum() == pytest.approx(1.0, rel=1e-9)
+    for name in ("gyro_bias", "arw", "accel_scale"):
+        alone = covariance_analysis(profile, SRC.only(name), 1.0)
+        assert table.loc[name, "sigma_pos_h"] == pytest.approx(alone.sigma_pos_h.iloc[-1],
+                                                               rel=1e-9)
+    # switching one source off removes exactly its variance
+    off = covariance_analysis(profile, SRC.without("gyro_bias"), 1.0).sigma_pos_h.iloc[-1]
+    tot = table.loc["total", "sigma_pos_h"]
+    assert off ** 2 == pytest.approx(tot ** 2 - table.loc["gyro_bias", "sigma_pos_h"] ** 2,
+                                     rel=1e-9)
+    plot_budget(resp, str(tmp_path / "b.png"))
+    assert (tmp_path / "b.png").stat().st_size > 0
+
+
+def test_permissible_values_meet_criterion(profile):
+    X = 20.0
+    perm = permissible_errors(profile, SRC, X, 1.0)
+    back = covariance_analysis(profile, perm["permissible"].to_dict(), 1.0)
+    assert back.sigma_pos_h.iloc[-1] == pytest.approx(X, rel=1e-9)
+    for name in perm.index:  # each source alone takes its equal share
+        one = covariance_analysis(profile, {name: perm.loc[name, "permissible"]}, 1.0)
+        assert one.sigma_pos_h.iloc[-1] == pytest.approx(X / np.sqrt(len(perm)), rel=1e-9)
+
+
+SCENARIO = """
+seed = 1
+[run]
+rate = "100 Hz"
+[trajectory]
+vehicle = "car"
+[trajectory.start]
+lat = "45 deg"
+lon = "10 deg"
+alt = "100 m"
+[[trajectory.segments]]
+type = "hold"
+duration = "5 s"
+[[trajectory.segments]]
+type = "accelerate"
+speed = "10 m/s"
+duration = "5 s"
+[[trajectory.segments]]
+type = "cruise"
+duration = "20 s"
+[imu]
+preset = "stim300"
+rate = "100 Hz"
+"""
+
+
+def test_cli_budget(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text(SCENARIO)
+    r = CliRunner().invoke(app, ["budget", str(path), "--criterion-position", "5",
+                                 "--json", "--plot", str(tmp_path / "p.png")])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    assert doc["t_final"] == pytest.approx(30.0)
+    shares = [row["share_pos"] for row in doc["budget"] if row["source"] != "total"]
+    assert sum(shares) == pytest.approx(1.0, rel=1e-9)
+    assert (tmp_path / "p.png").exists()
+    r = CliRunner().invoke(app, ["budget", str(path), "--duration", "10"])
+    assert r.exit_code == 0, r.output
+    assert "permissible" in r.output
