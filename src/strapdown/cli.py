@@ -716,6 +716,54 @@ def diagnose(
                       f"{summary['out']} (switch-over {'on' if summary['switchover'] else 'off'})")
 
 
+
+class McExecutor(str, Enum):
+    serial = "serial"
+    processes = "processes"
+    dask = "dask"
+
+
+@app.command()
+def montecarlo(
+    scenario: str = typer.Argument(..., help="Scenario TOML (strapdown simulate format, "
+                                   "optional [integration] table: filter, states) or 'demo' "
+                                   "(the demo flight shortened to 157 s)."),
+    n: int = typer.Option(100, "-n", "--runs", help="Number of runs."),
+    out: Path = typer.Option(..., "--out", help="Output directory (runs/*.parquet, "
+                             "summary.parquet, ensemble.parquet)."),
+    seed: Optional[int] = typer.Option(None, "--seed", help="Ensemble seed (default: the "
+                                       "scenario's seed)."),
+    executor: McExecutor = typer.Option(McExecutor.processes, "--executor",
+                                        help="serial, processes (local) or dask."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Worker processes "
+                                          "(default: all cores)."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler "
+                                            "address tcp://host:port (implies dask)."),
+    resume: bool = typer.Option(False, "--resume", help="Skip the runs already stored."),
+    as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+) -> None:
+    """Monte Carlo ensemble of a simulated INS/GNSS scenario: independent reproducible
+    seeds per run, results streamed to Parquet, resumable, local or Dask parallel."""
+    from .workflows.montecarlo import run_scenario_montecarlo
+    try:
+        result = run_scenario_montecarlo(scenario, n, out, seed=seed, executor=executor.value,
+                                         workers=workers, scheduler=scheduler, resume=resume,
+                                         progress=not as_json)
+    except (InputError, ValueError, OSError, ImportError) as exc:
+        _fail(exc)
+    if as_json:
+        _emit_json(result)
+        return
+    from rich.markup import escape
+    table = Table(title=f"Monte Carlo: {result['n']} runs (seed {result['seed']}; "
+                        f"{result['executed']} run, {result['skipped']} found on disk)")
+    for col in ("metric", "mean", "σ", "5 %", "50 %", "95 %"):
+        table.add_column(col, justify="left" if col == "metric" else "right")
+    for k, v in result["ensemble"].items():
+        table.add_row(escape(k), *[f"{v[s]:.4g}" for s in ("mean", "std", "p5", "p50", "p95")])
+    console.print(table)
+    console.print(f"{result['seconds']:.1f} s; files in {out}")
+
 # design studies of the improved computer (thesis 3.4), defined in their workflow modules
 # (light to import: the numerical modules load when a study runs)
 from .workflows import study_bandwidth as _study_bandwidth  # noqa: E402

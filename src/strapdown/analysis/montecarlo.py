@@ -1,0 +1,471 @@
+"""Monte Carlo runner: N independent, reproducible runs streamed to Parquet files.
+
+Every run ``i`` gets child ``i`` of ``numpy.random.SeedSequence(seed).spawn(n)``
+whatever the executor and the completion order, so an ensemble depends only on
+``(run_fn, n, seed)``. A run function takes that child SeedSequence and returns
+``(summary, epochs)``: a flat dict of scalars and a per-epoch error table
+(a DataFrame with a ``t`` column or index and numeric error columns).
+
+Files in ``out_dir``::
+
+    runs/run_000123.parquet   per-epoch table of run 123, summary in the schema metadata
+    summary.parquet           one row per run (column ``run``), written at the end
+    montecarlo.json           n, seed, run-function description (checked on resume)
+
+Runs are written by the driving process as they finish (temporary file, then
+``os.replace``), so a killed job leaves only complete run files (and at most
+stray ``*.tmp`` files, ignored and overwritten) and ``resume=True`` runs only
+the missing ones; the results are written by the client so that a remote Dask
+cluster needs no shared file system.
+
+Executors: ``"serial"``; ``"processes"`` (:class:`concurrent.futures.ProcessPoolExecutor`,
+all cores by default); ``"dask"`` (``distributed.Client(scheduler)`` for an
+address, else a ``LocalCluster`` of ``workers`` single-threaded worker
+processes started and closed here).
+
+Measured throughput (``python -m strapdown.analysis.montecarlo``, the default
+run of :func:`strapdown.workflows.montecarlo.scenario_run` on the shortened demo
+flight, 157 s at 200 Hz, 21 states; busy 2-core machine)::
+
+    n = 6 runs each          runs/s   s/run
+    serial (in process)       4.54    0.220
+    1 worker process          4.40    0.227
+    2 worker processes        7.45    0.134   efficiency 0.85
+    Dask LocalCluster, 2      6.03    0.166   efficiency 0.68 (warm workers)
+    overhead per run (1 process vs serial): 7 ms
+
+The process pool forks the driver, so its workers inherit the JIT-compiled
+kernels and the cached ideal trajectory; Dask workers are fresh processes
+(warmed once before timing) and add scheduling and serialisation per task.
+A cold run (first in a process: synthesis, compilation) takes about 1.2 s.
+"""
+from __future__ import annotations
+
+import json
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterable
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["MonteCarloResult", "run_montecarlo", "run_path", "read_run", "read_summary",
+           "ensemble_statistics", "run_seeds", "throughput", "EXECUTORS", "PERCENTILES"]
+
+EXECUTORS = ("serial", "processes", "dask")
+#: Percentiles of the ensemble statistics
+PERCENTILES = (5, 50, 95)
+_META_KEY = b"strapdown.montecarlo.summary"
+_MANIFEST = "montecarlo.json"
+
+RunFn = Callable[[np.random.SeedSequence], "tuple[dict[str, Any], pd.DataFrame]"]
+
+
+@dataclass
+class MonteCarloResult:
+    """Outcome of :func:`run_montecarlo`.
+
+    Attributes
+    ----------
+    out_dir
+        The output directory.
+    summary
+        One row per run (``run`` column first), sorted by run.
+    n, seed
+        Ensemble size and seed.
+    executed
+        Runs computed by this call (the others were found on disk).
+    skipped
+        Runs found on disk and not redone (``resume=True``).
+    seconds
+        Wall time of this call.
+    """
+
+    out_dir: Path
+    summary: pd.DataFrame
+    n: int
+    seed: int
+    executed: list[int] = field(default_factory=list)
+    skipped: list[int] = field(default_factory=list)
+    seconds: float = 0.0
+
+    def statistics(self) -> pd.DataFrame:
+        """:func:`ensemble_statistics` of the stored runs."""
+        return ensemble_statistics(self.out_dir)
+
+
+def run_seeds(seed: int, n: int) -> list[np.random.SeedSequence]:
+    """Child ``i`` of ``SeedSequence(seed).spawn(n)`` for every run ``i``."""
+    return np.random.SeedSequence(int(seed)).spawn(int(n))
+
+
+def run_path(out_dir: str | Path, i: int) -> Path:
+    """Path of run ``i``'s file."""
+    return Path(out_dir) / "runs" / f"run_{i:06d}.parquet"
+
+
+def _pa():
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:  # pragma: no cover - optional extra
+        raise ImportError("the Monte Carlo files need pyarrow: pip install "
+                          "'strapdown[parquet]'") from None
+    return pa, pq
+
+
+def _write_run(out_dir: Path, i: int, summary: dict[str, Any], epochs: pd.DataFrame) -> Path:
+    """Write run ``i`` atomically: a process killed mid-write leaves only a ``.tmp`` file."""
+    pa, pq = _pa()
+    df = epochs.reset_index() if "t" not in epochs.columns else epochs.reset_index(drop=True)
+    table = pa.Table.from_pandas(df, preserve_index=False)
+    meta = dict(table.schema.metadata or {})
+    meta[_META_KEY] = json.dumps({"run": int(i), **summary}, default=_json_default).encode()
+    table = table.replace_schema_metadata(meta)
+    path = run_path(out_dir, i)
+    tmp = path.with_name(path.name + f".{os.getpid()}.tmp")
+    pq.write_table(table, tmp)
+    os.replace(tmp, path)       # atomic on POSIX: readers see the old state or the whole file
+    return path
+
+
+def read_run(out_dir: str | Path, i: int) -> tuple[dict[str, Any], pd.DataFrame]:
+    """The summary and the per-epoch table of stored run ``i``."""
+    _, pq = _pa()
+    table = pq.read_table(run_path(out_dir, i))
+    summary = json.loads(table.schema.metadata[_META_KEY])
+    return summary, table.to_pandas()
+
+
+def _run_summary(path: Path) -> dict[str, Any]:
+    _, pq = _pa()
+    return json.loads(pq.read_schema(path).metadata[_META_KEY])
+
+
+def read_summary(out_dir: str | Path) -> pd.DataFrame:
+    """Per-run summaries of every stored run (``run`` column, sorted), from the run files."""
+    paths = sorted((Path(out_dir) / "runs").glob("run_*.parquet"))
+    rows = [_run_summary(p) for p in paths]
+    df = pd.DataFrame(rows)
+    return df.sort_values("run").reset_index(drop=True) if len(df) else df
+
+
+def _stored_runs(out_dir: Path, n: int) -> set[int]:
+    done = set()
+    for p in (out_dir / "runs").glob("run_*.parquet"):
+        i = int(p.stem.split("_")[1])
+        if i < n:
+            done.add(i)
+    return done
+
+
+def _check_manifest(out_dir: Path, manifest: dict[str, Any], resume: bool) -> None:
+    path = out_dir / _MANIFEST
+    if path.exists():
+        old = json.loads(path.read_text())
+        same = {k: old.get(k) for k in ("seed", "run_fn")} == \
+            {k: manifest.get(k) for k in ("seed", "run_fn")}
+        if resume and not same:
+            raise ValueError(f"{out_dir}: cannot resume, the stored ensemble has seed "
+                             f"{old.get('seed')} / run {old.get('run_fn')!r}, not "
+                             f"{manifest['seed']} / {manifest['run_fn']!r}")
+    elif resume and any((out_dir / "runs").glob("run_*.parquet")):
+        raise ValueError(f"{out_dir}: run files without {_MANIFEST}; cannot resume")
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(manifest, indent=1, default=_json_default))
+    os.replace(tmp, path)
+
+
+def _call(run_fn: RunFn, i: int, ss: np.random.SeedSequence
+          ) -> tuple[int, dict[str, Any], pd.DataFrame]:
+    """Worker task (module level, so picklable): one run with its own seed."""
+    summary, epochs = run_fn(ss)
+    return i, summary, epochs
+
+
+def _describe(run_fn: Any) -> str:
+    import functools
+    if isinstance(run_fn, functools.partial):
+        return f"{_describe(run_fn.func)}{tuple(map(_short, run_fn.args))}"
+    return f"{getattr(run_fn, '__module__', '?')}.{getattr(run_fn, '__qualname__', repr(run_fn))}"
+
+
+def _short(a: Any) -> str:
+    s = a if isinstance(a, str) else json.dumps(a, sort_keys=True, default=str)
+    import hashlib
+    # a stable digest (the built-in hash is salted per process)
+    return s if len(s) < 200 else f"<{len(s)} chars, sha256 {hashlib.sha256(s.encode()).hexdigest()[:16]}>"
+
+
+def _results_serial(run_fn, todo, seeds) -> Iterable:
+    for i in todo:
+        yield _call(run_fn, i, seeds[i])
+
+
+def _results_processes(run_fn, todo, seeds, workers) -> Iterable:
+    with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
+        futures = [pool.submit(_call, run_fn, i, seeds[i]) for i in todo]
+        try:
+            for fut in as_completed(futures):
+                yield fut.result()
+        finally:
+            for fut in futures:      # on an error or an interrupted consumer: no new runs
+                fut.cancel()
+
+
+def _import_distributed():
+    try:
+        import distributed
+    except ImportError:
+        raise ImportError("executor 'dask' needs dask: pip install "
+                          "'strapdown[distributed]'") from None
+    return distributed
+
+
+def _results_dask(run_fn, todo, seeds, workers, scheduler) -> Iterable:
+    distributed = _import_distributed()
+    cluster = None
+    if scheduler is None:
+        # single-threaded worker processes: the runs are CPU bound and hold the GIL
+        cluster = distributed.LocalCluster(n_workers=workers or os.cpu_count(),
+                                           threads_per_worker=1, processes=True,
+                                           dashboard_address=None)
+        client = distributed.Client(cluster)
+    else:
+        client = distributed.Client(scheduler)
+    try:
+        # pure=False: every run is a distinct task even with equal arguments
+        futures = client.map(_call, [run_fn] * len(todo), list(todo),
+                             [seeds[i] for i in todo], pure=False)
+        try:
+            for fut, res in distributed.as_completed(futures, with_results=True):
+                yield res
+        finally:
+            client.cancel(futures)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def run_montecarlo(run_fn: RunFn, n: int, seed: int, out_dir: str | Path,
+                   executor: str = "serial", workers: int | None = None,
+                   scheduler: str | None = None, resume: bool = False,
+                   progress: bool = True) -> MonteCarloResult:
+    """Run ``n`` independent runs of ``run_fn`` and stream the results to ``out_dir``.
+
+    Parameters
+    ----------
+    run_fn
+        ``run_fn(seed_seq) -> (summary, epochs)``; picklable (module-level function or
+        ``functools.partial`` of one) for ``"processes"`` and ``"dask"``.
+    n
+        Number of runs.
+    seed
+        Seed of the ensemble: run ``i`` gets ``SeedSequence(seed).spawn(n)[i]``.
+    out_dir
+        Output directory (created).
+    executor
+        ``"serial"``, ``"processes"`` or ``"dask"`` (``"dask"`` implied by ``scheduler``).
+    workers
+        Worker processes (default: all cores); ignored with ``scheduler``.
+    scheduler
+        Address of a running Dask scheduler (``tcp://host:port``).
+    resume
+        Skip runs whose files exist (same seed and run function required).
+        Without it, existing run files are recomputed and overwritten.
+    progress
+        Show a rich progress bar (stderr).
+
+    Returns
+    -------
+    MonteCarloResult
+    """
+    tic = time.perf_counter()
+    if scheduler is not None:
+        executor = "dask"
+    if executor not in EXECUTORS:
+        raise ValueError(f"executor must be one of {EXECUTORS}, not {executor!r}")
+    if int(n) < 1:
+        raise ValueError("n must be >= 1")
+    if executor == "dask":
+        _import_distributed()       # fail before any file is written
+    n = int(n)
+    out_dir = Path(out_dir)
+    (out_dir / "runs").mkdir(parents=True, exist_ok=True)
+    _pa()
+    _check_manifest(out_dir, {"n": n, "seed": int(seed), "run_fn": _describe(run_fn)}, resume)
+    seeds = run_seeds(seed, n)
+    done = _stored_runs(out_dir, n) if resume else set()
+    todo = [i for i in range(n) if i not in done]
+    if executor == "serial":
+        results = _results_serial(run_fn, todo, seeds)
+    elif executor == "processes":
+        results = _results_processes(run_fn, todo, seeds, workers)
+    else:
+        results = _results_dask(run_fn, todo, seeds, workers, scheduler)
+    executed = []
+    bar = None
+    if progress:
+        from rich.console import Console
+        from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
+                                   TimeElapsedColumn, TimeRemainingColumn)
+        bar = Progress(TextColumn("Monte Carlo"), BarColumn(), MofNCompleteColumn(),
+                       TimeElapsedColumn(), TimeRemainingColumn(),
+                       console=Console(stderr=True))
+        bar.start()
+        task = bar.add_task("runs", total=n, completed=len(done))
+    try:
+        for i, summary, epochs in results:
+            _write_run(out_dir, i, summary, epochs)
+            executed.append(i)
+            if bar is not None:
+                bar.advance(task)
+    finally:
+        if bar is not None:
+            bar.stop()
+    summary = read_summary(out_dir)
+    summary = summary.loc[summary["run"] < n].reset_index(drop=True)
+    _pa()[1].write_table(_pa()[0].Table.from_pandas(summary, preserve_index=False),
+                         out_dir / "summary.parquet.tmp")
+    os.replace(out_dir / "summary.parquet.tmp", out_dir / "summary.parquet")
+    return MonteCarloResult(out_dir, summary, n, int(seed), sorted(executed), sorted(done),
+                            time.perf_counter() - tic)
+
+
+def ensemble_statistics(out_dir: str | Path, columns: list[str] | None = None
+                        ) -> pd.DataFrame:
+    """Statistics across runs at each epoch, from the stored run files.
+
+    Parameters
+    ----------
+    out_dir
+        Directory of :func:`run_montecarlo`.
+    columns
+        Error columns (default: every numeric column but ``t``).
+
+    Returns
+    -------
+    DataFrame
+        Indexed by ``t``; columns ``(component, stat)`` with ``stat`` in ``count``,
+        ``mean``, ``std`` (ddof 1), ``p5``, ``p50``, ``p95``. Runs lacking an
+        epoch (e.g. a rejected fix) simply do not count there.
+    """
+    _, pq = _pa()
+    paths = sorted((Path(out_dir) / "runs").glob("run_*.parquet"))
+    if not paths:
+        raise ValueError(f"{out_dir}: no run files")
+    frames = [pq.read_table(p).to_pandas() for p in paths]
+    cols = columns or [c for c in frames[0].columns
+                       if c != "t" and pd.api.types.is_numeric_dtype(frames[0][c])]
+    # stack as (run, epoch) so every statistic is one vectorised reduction per epoch
+    data = pd.concat(frames, keys=range(len(frames)), names=["run", "row"])
+    g = data.groupby("t", sort=True)[cols]
+    parts = {"count": g.count(), "mean": g.mean(), "std": g.std(ddof=1)}
+    for p in PERCENTILES:
+        parts[f"p{p}"] = g.quantile(p / 100.0)
+    out = pd.concat(parts, axis=1).swaplevel(0, 1, axis=1)
+    order = [(c, s) for c in cols for s in parts]
+    return out[order]
+
+
+def _json_default(o: Any):
+    if isinstance(o, (np.floating, np.integer, np.bool_)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(type(o).__name__)
+
+
+# ----------------------------------------------------------------------------- scaling
+def throughput(n: int, workers: int, executor: str = "processes",
+               run_fn: RunFn | None = None, seed: int = 1) -> dict[str, float]:
+    """Runs per second of an ensemble of ``n`` runs (a measurement, for a benchmark).
+
+    Parameters
+    ----------
+    n
+        Runs.
+    workers
+        Worker processes (``executor="serial"``: ignored, one process).
+    executor
+        As in :func:`run_montecarlo` (``"dask"``: a LocalCluster started for it,
+        whose start-up is excluded from the time: the client is created first).
+    run_fn
+        Default: :func:`strapdown.workflows.montecarlo.scenario_run` on the shortened demo.
+    seed
+        Ensemble seed.
+
+    Returns
+    -------
+    dict
+        ``n``, ``workers``, ``seconds``, ``runs_per_s``, ``seconds_per_run``.
+    """
+    import tempfile
+    if run_fn is None:
+        from ..workflows.montecarlo import default_run_fn
+        run_fn = default_run_fn()
+    with tempfile.TemporaryDirectory() as tmp:
+        if executor == "dask":
+            distributed = _import_distributed()
+            with distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
+                                          processes=True, dashboard_address=None) as cluster:
+                # warm the workers (imports, JIT) as a long-lived cluster would be
+                with distributed.Client(cluster) as c:
+                    c.run(_warm, run_fn)
+                tic = time.perf_counter()
+                run_montecarlo(run_fn, n, seed, tmp, scheduler=cluster.scheduler_address,
+                               progress=False)
+                sec = time.perf_counter() - tic
+        else:
+            tic = time.perf_counter()
+            run_montecarlo(run_fn, n, seed, tmp, executor=executor, workers=workers,
+                           progress=False)
+            sec = time.perf_counter() - tic
+    w = 1 if executor == "serial" else workers
+    return {"n": n, "workers": w, "executor": executor, "seconds": sec,
+            "runs_per_s": n / sec, "seconds_per_run": sec / n}
+
+
+def _warm(run_fn: RunFn) -> None:
+    run_fn(np.random.SeedSequence(0))
+
+
+def benchmark(n: int = 8) -> dict[str, Any]:
+    """Throughput serial, 1 and 2 local worker processes and a 2-worker LocalCluster.
+
+    ``efficiency`` = rate(2 workers) / (2 rate(1 worker)); ``overhead_per_run_s`` =
+    per-run time of 1 worker process minus that of the serial (in-process) run
+    (pickling, process start-up and JIT compilation spread over the runs).
+    """
+    _warm(_default())              # in-process JIT warm-up so that serial is the steady state
+    out = {"serial": throughput(n, 1, "serial"),
+           "processes_1": throughput(n, 1, "processes"),
+           "processes_2": throughput(n, 2, "processes"),
+           "dask_2": throughput(n, 2, "dask")}
+    out["efficiency_processes"] = out["processes_2"]["runs_per_s"] / (
+        2 * out["processes_1"]["runs_per_s"])
+    out["efficiency_dask"] = out["dask_2"]["runs_per_s"] / (2 * out["processes_1"]["runs_per_s"])
+    out["overhead_per_run_s"] = (out["processes_1"]["seconds_per_run"]
+                                 - out["serial"]["seconds_per_run"])
+    return out
+
+
+def _default() -> RunFn:
+    from ..workflows.montecarlo import default_run_fn
+    return default_run_fn()
+
+
+if __name__ == "__main__":  # pragma: no cover - the benchmark
+    import sys
+    res = benchmark(int(sys.argv[1]) if len(sys.argv) > 1 else 8)
+    for k in ("serial", "processes_1", "processes_2", "dask_2"):
+        r = res[k]
+        print(f"{k:12s} {r['runs_per_s']:.3f} runs/s ({r['seconds_per_run']:.3f} s/run, "
+              f"n={r['n']})")
+    print(f"parallel efficiency 2 workers: processes {res['efficiency_processes']:.2f}, "
+          f"dask {res['efficiency_dask']:.2f}; overhead per run "
+          f"{res['overhead_per_run_s'] * 1e3:.0f} ms")

@@ -1,0 +1,81 @@
+"""``strapdown montecarlo`` through the command line, on a real Dask LocalCluster."""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from strapdown.cli import app
+
+sys.path.insert(0, str(Path(__file__).parent / "analysis"))
+from test_montecarlo import SHORT  # noqa: E402
+
+TOML = """
+seed = 5
+[run]
+rate = "100 Hz"
+[trajectory]
+vehicle = "car"
+start = {lat = "50 deg", lon = "30 deg", alt = "150 m", heading = "0 deg"}
+[[trajectory.segments]]
+type = "hold"
+duration = "10 s"
+[[trajectory.segments]]
+type = "accelerate"
+speed = "10 m/s"
+duration = "15 s"
+[imu]
+preset = "stim300"
+gyro = {bandwidth = false}
+accel = {bandwidth = false}
+[gnss]
+rate = "1 Hz"
+sigma_horizontal = "1.5 m"
+sigma_vertical = "3 m"
+sigma_velocity = "0.05 m/s"
+[integration]
+filter = "kf"
+states = 15
+"""
+
+
+@pytest.fixture()
+def scenario(tmp_path):
+    p = tmp_path / "sc.toml"
+    p.write_text(TOML)
+    return p
+
+
+def test_cli_serial_and_dask_scheduler(scenario, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    r = CliRunner().invoke(app, ["montecarlo", str(scenario), "-n", "3", "--executor",
+                                 "serial", "--out", str(tmp_path / "a"), "--json"])
+    assert r.exit_code == 0, r.output
+    res = json.loads(r.stdout)
+    assert res["n"] == 3 and res["seed"] == 5 and res["executed"] == 3
+    assert "horizontal_rms_m" in res["ensemble"]
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        r = CliRunner().invoke(app, ["montecarlo", str(scenario), "-n", "3", "--scheduler",
+                                     cluster.scheduler_address, "--out", str(tmp_path / "b")])
+    assert r.exit_code == 0, r.output
+    assert "Monte Carlo: 3 runs" in r.stdout
+    for name in ("summary.parquet", "ensemble.parquet"):
+        pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "a" / name),
+                                      pd.read_parquet(tmp_path / "b" / name), check_exact=True)
+    # resume: nothing left to do
+    r = CliRunner().invoke(app, ["montecarlo", str(scenario), "-n", "3", "--executor", "serial",
+                                 "--out", str(tmp_path / "a"), "--resume", "--json"])
+    assert r.exit_code == 0 and json.loads(r.stdout)["executed"] == 0
+
+
+def test_cli_bad_integration_key(tmp_path):
+    p = tmp_path / "bad.toml"
+    p.write_text(TOML + "bogus = 1\n")
+    r = CliRunner().invoke(app, ["montecarlo", str(p), "-n", "1", "--executor", "serial",
+                                 "--out", str(tmp_path / "o")])
+    assert r.exit_code == 2 and "integration.bogus" in r.output
