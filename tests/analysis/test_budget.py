@@ -92,3 +92,23 @@ def test_cli_budget(tmp_path):
     r = CliRunner().invoke(app, ["budget", str(path), "--duration", "10"])
     assert r.exit_code == 0, r.output
     assert "permissible" in r.output
+
+
+
+def test_budget_monte_carlo_form_matches_covariance_form():
+    """Switching sources off one at a time in Monte Carlo (120 free-inertial runs per row,
+    60 s at rest) gives the covariance budget's per-source and total σ within 3 sampling
+    errors of a standard deviation."""
+    from strapdown.analysis.budget import error_budget, montecarlo_budget
+    from strapdown.analysis.covariance import ErrorSources
+    from strapdown.motion.profile import Profile
+    prof = Profile.from_config({"start": {"lat": "45 deg", "lon": "10 deg", "alt": "100 m"},
+                                "segments": [{"type": "hold", "duration": "60 s"}]})
+    src = ErrorSources(gyro_bias=1e-5, accel_bias=1e-3, arw=1e-4)
+    cov = error_budget(prof, src, dt=1.0)
+    mc = montecarlo_budget(prof, src, 120, np.random.default_rng(5), rate=100.0).set_index("source")
+    assert set(mc.index) == {"gyro_bias", "accel_bias", "arw", "total"}
+    for name in mc.index:
+        tol = 3 * mc.loc[name, "rel_sampling_error"]
+        for q in ("sigma_pos_h", "sigma_att"):
+            assert abs(mc.loc[name, q] / cov.loc[name, q] - 1) < tol, (name, q)

@@ -26,7 +26,8 @@ from numpy.typing import ArrayLike
 
 from .covariance import SOURCES, ErrorSources, source_responses
 
-__all__ = ["error_budget", "permissible_errors", "plot_budget", "REFERENCE_VALUES"]
+__all__ = ["error_budget", "permissible_errors", "plot_budget", "REFERENCE_VALUES",
+           "free_inertial_montecarlo", "montecarlo_budget"]
 
 #: unit-ish reference σ used to probe a source that is zero in the given IMU (SI)
 REFERENCE_VALUES = {"gyro_bias": 4.85e-6, "accel_bias": 1e-3, "gyro_rw": 1e-7, "accel_rw": 1e-5,
@@ -111,3 +112,75 @@ def plot_budget(responses: Mapping[str, pd.DataFrame], path: str, quantity: str 
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def free_inertial_montecarlo(profile: Any, imu_errors: Any, n: int, rng: np.random.Generator,
+                             times: ArrayLike, rate: float = 100.0) -> np.ndarray:
+    """Navigation errors ``(n, len(times), 9)`` of ``n`` free-inertial navigator runs.
+
+    Per run, every non-zero source of :class:`ErrorSources` is drawn from ``rng``: turn-on
+    biases and scale factors as random constants per axis, bias random walks as
+    cumulative white noise, ARW/VRW as white increment noise; the increments are the
+    exact ideal ones of ``profile`` (:meth:`Profile.imu_increments`) and the errors
+    ``[dr_n, dv_n, phi]`` are taken against its truth at ``times``
+    (:func:`strapdown.estimation.error_model.nav_state_error`).
+    """
+    from ..estimation.error_model import nav_state_error
+    from ..mechanization.navigator import navigate
+    src = ErrorSources.coerce(imu_errors)
+    t = profile.sample_times(rate)
+    ideal = profile.imu_increments(t)
+    dt = np.r_[0.0, np.diff(t)][:, None]
+    g0 = ideal[["dtheta_x", "dtheta_y", "dtheta_z"]].to_numpy()
+    a0 = ideal[["dv_x", "dv_y", "dv_z"]].to_numpy()
+    times = np.asarray(times, dtype=float)
+    truth = profile.trajectory(times)
+    out = np.empty((int(n), len(times), 9))
+    for r in range(int(n)):
+        g = g0 * (1.0 + rng.normal(0.0, src.gyro_scale, 3)) + rng.normal(0.0, src.gyro_bias, 3) * dt
+        a = a0 * (1.0 + rng.normal(0.0, src.accel_scale, 3)) + rng.normal(0.0, src.accel_bias, 3) * dt
+        if src.gyro_rw:
+            g += np.cumsum(rng.normal(0.0, src.gyro_rw, g0.shape) * np.sqrt(dt), axis=0) * dt
+        if src.accel_rw:
+            a += np.cumsum(rng.normal(0.0, src.accel_rw, a0.shape) * np.sqrt(dt), axis=0) * dt
+        g += rng.normal(0.0, 1.0, g0.shape) * src.arw * np.sqrt(dt)
+        a += rng.normal(0.0, 1.0, a0.shape) * src.vrw * np.sqrt(dt)
+        g[0] = a[0] = 0.0
+        imu = ideal.copy()
+        imu[["dtheta_x", "dtheta_y", "dtheta_z"]] = g
+        imu[["dv_x", "dv_y", "dv_z"]] = a
+        nav = navigate(imu, profile.pva())
+        nav = nav.iloc[np.searchsorted(nav.index.to_numpy(), times - 1e-9)]
+        out[r] = nav_state_error(np.radians(nav.lat), np.radians(nav.lon), nav.alt,
+                                 nav[["VN", "VE", "VD"]].to_numpy(),
+                                 nav[["q_w", "q_x", "q_y", "q_z"]].to_numpy(),
+                                 np.radians(truth.lat), np.radians(truth.lon), truth.alt,
+                                 truth[["VN", "VE", "VD"]].to_numpy(),
+                                 truth[["q_w", "q_x", "q_y", "q_z"]].to_numpy())
+    return out
+
+
+def montecarlo_budget(profile: Any, imu_errors: Any, n: int, rng: np.random.Generator,
+                      rate: float = 100.0) -> pd.DataFrame:
+    """The error budget in Monte Carlo form: per non-zero source (alone) and all together,
+    the final horizontal-position and attitude σ over ``n`` free-inertial runs, with the
+    relative sampling error ``1 / sqrt(2 (n - 1))`` of a standard deviation; compare with
+    :func:`error_budget` (the covariance form).
+
+    Returns
+    -------
+    DataFrame
+        ``source, sigma_pos_h, sigma_att, rel_sampling_error``.
+    """
+    src = ErrorSources.coerce(imu_errors)
+    t_end = float(profile.duration) + float(profile.t_start)
+    rows = []
+    names = [k for k, v in src.as_dict().items() if v] + ["total"]
+    for name in names:
+        s = src if name == "total" else src.only(name)
+        e = free_inertial_montecarlo(profile, s, n, rng, [t_end], rate)[:, 0]
+        rows.append({"source": name,
+                     "sigma_pos_h": float(np.sqrt(np.mean(e[:, 0] ** 2 + e[:, 1] ** 2))),
+                     "sigma_att": float(np.sqrt(np.mean(np.sum(e[:, 6:9] ** 2, axis=1)))),
+                     "rel_sampling_error": 1.0 / np.sqrt(2.0 * (n - 1))})
+    return pd.DataFrame(rows)
