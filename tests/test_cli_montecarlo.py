@@ -2,8 +2,6 @@
 from __future__ import annotations
 
 import json
-import sys
-from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -11,8 +9,6 @@ from typer.testing import CliRunner
 
 from strapdown.cli import app
 
-sys.path.insert(0, str(Path(__file__).parent / "analysis"))
-from test_montecarlo import SHORT  # noqa: E402
 
 TOML = """
 seed = 5
