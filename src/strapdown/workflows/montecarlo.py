@@ -35,7 +35,6 @@ import dataclasses
 import functools
 import json
 import math
-import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -44,11 +43,10 @@ import pandas as pd
 
 from ..analysis.metrics import ARCSEC, trajectory_errors
 from ..config import ConfigError
-from ..errors import InputError
 from ..estimation.integration import integrate
 from ..motion.aiding import simulate_aiding
 from .demo import DEMO_SCENARIO, initial_state, integration_config
-from .simulate import STREAMS, Scenario
+from .simulate import STREAMS, Scenario, read_scenario_doc
 
 __all__ = ["MC_DEMO_SCENARIO", "INTEGRATION_KEYS", "load_doc", "scenario_run",
            "default_run_fn", "run_scenario_montecarlo"]
@@ -77,13 +75,7 @@ def load_doc(scenario: str | Path | dict[str, Any]) -> dict[str, Any]:
     if str(scenario) == "demo":
         return copy.deepcopy(MC_DEMO_SCENARIO)
     path = str(scenario)
-    try:
-        with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
-    except FileNotFoundError:
-        raise InputError("scenario file not found", file=path) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"invalid TOML: {exc}", file=path) from None
+    doc = read_scenario_doc(path)
     doc.setdefault("_source", path)
     return doc
 

@@ -111,17 +111,21 @@ class Scenario:
                 "aiding": self.aiding}
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario TOML file."""
+def read_scenario_doc(path: str | Path) -> dict[str, Any]:
+    """The raw document of a scenario TOML file (errors name the file)."""
     path = str(path)
     try:
         with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
+            return tomllib.load(fh)
     except FileNotFoundError:
         raise InputError("scenario file not found", file=path) from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"invalid TOML: {exc}", file=path) from None
-    return Scenario(doc, path)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario TOML file."""
+    return Scenario(read_scenario_doc(path), str(path))
 
 
 def _write(df: pd.DataFrame, path: Path, fmt: str, writer) -> Path:
