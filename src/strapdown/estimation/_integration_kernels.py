@@ -390,6 +390,15 @@ def _quat_mat(q):
 
 
 @njit(cache=True)
+def _acceleration_n_nb(s, f_b):
+    """NED acceleration ``C_nb f_b + g_n`` at the navigator state ``s`` (Coriolis and transport
+    terms, below 3e-3 m/s^2 at 20 m/s, neglected: it carries the INS over < 0.2 s to a fix)."""
+    a = _quat_mat(s[7:11]) @ f_b
+    a[2] += normal_gravity_nb(s[1], s[3])
+    return a
+
+
+@njit(cache=True)
 def _gnss_meas_nb(s, lever, w_b, gnss, dt_al, n, ncore, has_vel):
     """GNSS position and velocity measurements of the integration (Groves 2nd ed. ch. 14).
 
@@ -478,6 +487,20 @@ def _correct_nb(s, dx, rep, y):
 
 
 
+@njit(cache=True, inline="always", fastmath={"contract", "reassoc", "nsz", "arcp"})
+def _nav_rows_product(A, X, out):
+    """``out[:na] = A X[:na]`` (``A`` (na, na), rows of ``X`` (n,)), skipping the zeros of ``A``."""
+    na, n = A.shape[0], X.shape[1]
+    for i in range(na):
+        for j in range(n):
+            out[i, j] = 0.0
+        for k in range(na):
+            a_ = A[i, k]
+            if a_ != 0.0:
+                for j in range(n):
+                    out[i, j] += a_ * X[k, j]
+
+
 @njit(cache=True, fastmath={"contract", "reassoc", "nsz", "arcp"})   # NaN/inf kept (checked)
 def _propagate_nb(rows, f_b, w_b, dts, qdiag, ncore, i_mis, tau_g, tau_a, Phi_tot, Q_tot,
                   with_phi):
@@ -544,14 +567,8 @@ def _propagate_nb(rows, f_b, w_b, dts, qdiag, ncore, i_mis, tau_g, tau_a, Phi_to
         for i in range(n):
             Q_tot[i, i] += 0.5 * qdiag[i] * T
         # [M1 M2] = [A B] Q
+        _nav_rows_product(A, Q_tot, Pa)
         for i in range(na):
-            for j in range(n):
-                Pa[i, j] = 0.0
-            for k in range(na):
-                a_ = A[i, k]
-                if a_ != 0.0:
-                    for j in range(n):
-                        Pa[i, j] += a_ * Q_tot[k, j]
             for k in range(nb):
                 b_ = B[i, k]
                 if b_ != 0.0:
@@ -598,14 +615,8 @@ def _propagate_nb(rows, f_b, w_b, dts, qdiag, ncore, i_mis, tau_g, tau_a, Phi_to
         # Phi_tot: nav rows [A At, A Bt + B Dt], sensor rows D Dt
         if not with_phi:
             continue
+        _nav_rows_product(A, Phi_tot, Pa)
         for i in range(na):
-            for j in range(n):
-                Pa[i, j] = 0.0
-            for k in range(na):
-                a_ = A[i, k]
-                if a_ != 0.0:
-                    for j in range(n):
-                        Pa[i, j] += a_ * Phi_tot[k, j]
             for k in range(nb):
                 Pa[i, na + k] += B[i, k] * Phi_tot[na + k, na + k]
         for i in range(na):

@@ -84,8 +84,8 @@ from .._earth_kernels import radii_of_curvature_nb
 from ..errors import InputError
 from ..mechanization import _nav_kernels as nk
 from ..mechanization.navigator import Navigator, NavigatorConfig, trajectory_frame
-from ._integration_kernels import (_correct_nb, _gnss_meas_nb, _intervals_nb, _kf_predict_nb,
-                                   _kf_update_nb, _propagate_nb)
+from ._integration_kernels import (_acceleration_n_nb, _correct_nb, _gnss_meas_nb,
+                                   _intervals_nb, _kf_predict_nb, _kf_update_nb, _propagate_nb)
 from .error_model import ErrorModel
 from .filters import (AdaptiveKalmanFilter, FilterDivergenceError, JazwinskiFilter,
                       KalmanFilter, SequentialKalmanFilter, SetMembershipFilter)
@@ -708,7 +708,7 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
                     # term) over dt_al - tau with the INS acceleration (without it the
                     # velocity innovation holds -a dt_al: 0.1-0.3 m/s for a braking car at
                     # dt_al = 0.11 s, read by the filter as an accelerometer bias)
-                    a_n = _acceleration_n(s, f_last)
+                    a_n = _acceleration_n_nb(s, f_last)
                     dt_e = dt_al - tau
                     zv += a_n * dt_e
                     z += 0.5 * a_n * dt_e * dt_e
@@ -760,7 +760,7 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
                 ref = est.copy()
                 if not closed:
                     est = model.correct(est, dx)
-                acc = _acceleration_n(nav._state, f_last)
+                acc = _acceleration_n_nb(nav._state, f_last)
                 est = _extrapolate(est, dt_al, acc)
                 ep_rows.append(est)
                 sens_rows.append((sens[9:] + filt.x[9:]) if closed else filt.x[9:].copy())
@@ -816,14 +816,6 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
                              cov,
                              dict(seconds=sec, imu_samples=len(t),
                                   samples_per_second=len(t) / sec), smoothed, diagnostics)
-
-
-def _acceleration_n(s: np.ndarray, f_b: np.ndarray) -> np.ndarray:
-    """NED acceleration ``C_nb f_b + g_n`` at the navigator state (Coriolis and transport
-    terms, below 3e-3 m/s^2 at 20 m/s, neglected: it only scales the latency terms)."""
-    from ..earth import normal_gravity
-    c_nb = rot.mat_from_quat(s[nk.S_Q:nk.S_Q + 4])
-    return c_nb @ f_b + np.array([0.0, 0.0, float(normal_gravity(s[nk.S_POS], s[nk.S_POS + 2]))])
 
 
 def _gnss_optional_columns(model: ErrorModel, s: np.ndarray, lever: np.ndarray,
