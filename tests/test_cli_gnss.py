@@ -173,6 +173,19 @@ def test_config_errors_name_the_key(data, tmp_path, line, key):
     assert not out.exists()
 
 
+def test_gnss_outside_imu_span_dropped_with_note(data, tmp_path):
+    """An epoch after the last IMU sample is dropped and counted, not fatal."""
+    def edit(lines, h, cols):
+        return _set(lines, len(lines) - 1, cols, "t", repr(float(data["t"][-1]) + 5.0))
+    late = _bad_gnss(data, tmp_path / "late_gnss.csv", edit)
+    out = tmp_path / "o.csv"
+    res = _run(data, out, "--gnss", str(late), "--allow-degraded")
+    assert res.exit_code == 0, res.output
+    assert "1 GNSS epoch(s) outside the IMU time span were dropped" in res.output
+    res = _run(data, tmp_path / "j.csv", "--gnss", str(late), "--allow-degraded", "--json")
+    assert json.loads(res.stdout)["gnss_outside_imu_span"] == 1
+
+
 def _bad_gnss(data, path, edit):
     lines = open(data["gnss"]).read().splitlines()
     header = [i for i, x in enumerate(lines) if not x.startswith("#")][0]
@@ -190,15 +203,12 @@ def _set(lines, i, cols, col, value):
 
 
 @pytest.mark.parametrize("case, column", [
-    ("order", "t"), ("span", "t"), ("sigma", "sigma_e"), ("nan", "lat")])
+    ("order", "t"), ("sigma", "sigma_e"), ("nan", "lat")])
 def test_bad_gnss_rows(data, tmp_path, case, column):
     def edit(lines, h, cols):
         r = h + 4          # 4th data row -> file line r + 1
         if case == "order":
             lines[r], lines[r + 1] = lines[r + 1], lines[r]
-        elif case == "span":
-            r = len(lines) - 1
-            lines = _set(lines, r, cols, "t", repr(float(data["t"][-1]) + 5.0))
         elif case == "sigma":
             lines = _set(lines, r, cols, "sigma_e", "0")
         else:
@@ -227,11 +237,12 @@ def test_smooth_option(data, aided, tmp_path):
     else:
         assert res.exit_code == 0, res.output
         s = json.loads(res.stdout)
-        assert s["smooth"] is True and s["output"] == "smoothed epochs"
+        assert s["smooth"] is True and s["output"] == "smoothed"
         traj = pd.read_csv(out, comment="#")
-        assert len(traj) == len(data["gnss_frame"])
+        # one row per output row of the forward run (not only the GNSS epochs)
+        assert len(traj) == aided[1]["rows"] > 2 * len(data["gnss_frame"])
         sig = pd.read_csv(tmp_path / "s_sigma.csv", comment="#")
-        assert len(sig) == len(traj) and "pos_n" in sig.columns
+        assert len(sig) == len(data["gnss_frame"]) and "pos_n" in sig.columns
         # the smoother uses the later turns: heading well below the initial 1 deg error and
         # below the filtered solution's
         m, mf = s["metrics"], aided[1]["metrics"]

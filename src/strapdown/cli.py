@@ -18,6 +18,7 @@ from rich.console import Console
 from rich.table import Table
 
 from .errors import AlgorithmError, InputError
+from .progress import JobProgress
 
 # rich_markup_mode=None: help strings are plain text, so units such as "[s]" or "[deg]" are
 # shown instead of being taken for (unknown, silently dropped) rich style tags
@@ -94,21 +95,63 @@ class FilterKind(str, Enum):
     set_membership = "set-membership"
 
 
+IMU_HELP = ("IMU record, format found by content: CSV or Parquet (t + gyro_x..accel_z rates "
+            "[rad/s, m/s^2] or dtheta_x..dv_z increments [rad, m/s]), PSINS .imu, KF-GINS "
+            "text, RTKLIB raw log + .tag, u-blox UBX (ESF-RAW), PSINS/NaveGo .mat, ROS bag "
+            "(sensor_msgs/Imu); other names and units with --columns, --gyro-unit, "
+            "--accel-unit (docs: strapdown.io.load).")
+AXES_HELP = ("Sensor axes of the file, e.g. FRD, RFU, FLU, FUR (default: the format's own: FRD "
+             "for CSV and KF-GINS, RFU for PSINS, FLU for ROS).")
+COLUMNS_HELP = ("Column names: our=file pairs for a CSV with other names (t=time,gyro_x=wx,...), "
+                "or the fields of a file without header in order "
+                "(accel_x,accel_y,accel_z,gyro_x,gyro_y,gyro_z,counter).")
+GYRO_UNIT_HELP = ("Gyro unit of the file: rad/s, deg/s, deg/h (rates) or rad, deg (increments); "
+                  "counts with a scale factor, e.g. '1/131 deg/s'.")
+ACCEL_UNIT_HELP = ("Accelerometer unit of the file: m/s^2, g, mg (rates) or m/s (increments); "
+                   "counts with a scale factor, e.g. '0.061 mg'.")
+TIME_UNIT_HELP = "Unit of the time column: s (default), ms, us, ns."
+MOUNTING_HELP = ("IMU-to-body mounting roll,pitch,yaw [deg] (C_bs = Rz(y) Ry(p) Rx(r)), applied "
+                 "after --imu-axes, e.g. 180,0,-90.")
+TAG_HELP = "RTKLIB time-tag file of a raw IMU log (default: <imu>.tag when it exists)."
+
+
+def _imu_options(axes, columns, gyro_unit, accel_unit, time_unit, mounting, tag, topic):
+    from .io.load import ImuOptions
+    if mounting is not None:
+        from .io.mounting import parse_mounting
+        parse_mounting(mounting)
+    return ImuOptions(axes=axes, columns=columns, gyro_unit=gyro_unit, accel_unit=accel_unit,
+                      time_unit=time_unit, mounting=mounting,
+                      tag=None if tag is None else str(tag), topic=topic)
+
+
 @app.command()
 def navigate(
-    imu: Path = typer.Option(..., "--imu", help="IMU CSV (rates or increments), see the package docs."),
+    imu: Path = typer.Option(..., "--imu", help=IMU_HELP),
     init: Optional[str] = typer.Option(
         None, "--init", help="lat,lon,alt,VN,VE,VD,roll,pitch,heading [deg, m, m/s, deg]; with "
         "--gnss fields may be left empty (e.g. 44.2,-76.5,90,,,,,,) or the whole option "
         "omitted / 'auto': position and velocity from the first fixes, attitude by static or "
         "in-motion alignment."),
-    out: Path = typer.Option(..., "--out", help="Output trajectory CSV."),
+    out: Path = typer.Option(..., "--out", help="Output trajectory; the format follows the "
+                             "extension: .csv, .parquet, .kml, .gpx, .geojson, .pos (RTKLIB), "
+                             ".nav (KF-GINS)."),
     gnss: Optional[Path] = typer.Option(
-        None, "--gnss", help="GNSS fixes CSV (t, lat, lon, alt [+ sigma_n.., VN..]): INS/GNSS "
-        "integration; also writes <stem>_sigma.csv, <stem>_innovations.csv, <stem>_rejected.csv."),
+        None, "--gnss", help="GNSS fixes: CSV/Parquet (t, lat, lon, alt [+ sigma_n.., VN..]), "
+        "RTKLIB .pos, NMEA, u-blox UBX (NAV-PVT), KF-GINS GNSS text, NaveGo .mat or ROS bag, "
+        "found by content: INS/GNSS integration; also writes <stem>_sigma.csv, "
+        "<stem>_innovations.csv, <stem>_rejected.csv, <stem>_events.csv, "
+        "<stem>_sensor_errors.csv. Epochs outside the IMU span are dropped and counted."),
+    baro: Optional[Path] = typer.Option(
+        None, "--baro", help="Barometric height CSV (t, alt [, sigma_alt]) (with --gnss)."),
+    report: Optional[Path] = typer.Option(
+        None, "--report", help="Folder for a self-contained HTML report (index.html: map, "
+        "errors vs --truth with 3-sigma, innovations and NIS, sensor errors, health)."),
     filter_kind: Optional[FilterKind] = typer.Option(None, "--filter", help="Filter (with --gnss)."),
     states: Optional[int] = typer.Option(None, "--states", help="Error states 15 or 21 (with --gnss)."),
-    smooth: bool = typer.Option(False, "--smooth", help="RTS smoothing of the aided solution (with --gnss)."),
+    smooth: bool = typer.Option(False, "--smooth", help="RTS smoothing of the aided solution "
+                                "(with --gnss): one row per output row of the forward run, the "
+                                "smoothed correction interpolated between the GNSS epochs."),
     odometer: Optional[Path] = typer.Option(
         None, "--odometer", help="Odometer CSV (t, speed [, sigma_speed]) (with --gnss)."),
     truth: Optional[Path] = typer.Option(
@@ -122,7 +165,15 @@ def navigate(
     coning_samples: Optional[int] = typer.Option(None, "--coning-samples", help="Samples per attitude update N (1-6)."),
     nav_frame: Optional[Frame] = typer.Option(None, "--nav-frame", help="Navigation frame."),
     altitude: Optional[AltitudeMode] = typer.Option(None, "--altitude", help="Vertical channel."),
-    imu_axes: str = typer.Option("FRD", "--imu-axes", help="Sensor axes, e.g. FRD, RFU, FLU, FUR."),
+    imu_axes: Optional[str] = typer.Option(None, "--imu-axes", help=AXES_HELP),
+    columns: Optional[str] = typer.Option(None, "--columns", help=COLUMNS_HELP),
+    gyro_unit: Optional[str] = typer.Option(None, "--gyro-unit", help=GYRO_UNIT_HELP),
+    accel_unit: Optional[str] = typer.Option(None, "--accel-unit", help=ACCEL_UNIT_HELP),
+    time_unit: Optional[str] = typer.Option(None, "--time-unit", help=TIME_UNIT_HELP),
+    mounting: Optional[str] = typer.Option(None, "--mounting", help=MOUNTING_HELP),
+    imu_tag: Optional[Path] = typer.Option(None, "--imu-tag", help=TAG_HELP),
+    topic: Optional[str] = typer.Option(None, "--imu-topic", help="ROS topic of the "
+                                        "sensor_msgs/Imu messages (default: the only one)."),
     calibration: Optional[Path] = typer.Option(
         None, "--calibration", help="Calibration TOML (strapdown calibrate): applied to the raw "
         "IMU data before navigation."),
@@ -144,12 +195,15 @@ def navigate(
     from .mechanization.navigator import NavigatorConfig
     from .workflows.navigate import load_navigate_config, run_navigate, run_navigate_aided
     try:
+        imu_options = _imu_options(imu_axes, columns, gyro_unit, accel_unit, time_unit,
+                                   mounting, imu_tag, topic)
         nav_table, integ_table = load_navigate_config(config)
         source = None if config is None else str(config)
         if gnss is None:
             aided_only = [name for name, v in (("--filter", filter_kind), ("--states", states),
                                                ("--smooth", smooth or None),
                                                ("--odometer", odometer),
+                                               ("--baro", baro),
                                                ("--time-offset", time_offset),
                                                ("--allow-degraded", allow_degraded or None))
                           if v is not None]
@@ -166,8 +220,10 @@ def navigate(
             mapping = dict(nav_table)
             mapping.update({k: v for k, v in overrides.items() if v is not None})
             cfg = NavigatorConfig.from_mapping(mapping, source=source)
-            summary = run_navigate(imu, init, out, cfg, imu_axes=imu_axes, truth=truth,
-                                   calibration=calibration)
+            with JobProgress("navigating") as progress:
+                summary = run_navigate(imu, init, out, cfg, truth=truth,
+                                       calibration=calibration, imu_options=imu_options,
+                                       report=report, progress=progress)
         else:
             nav_only = [name for name, v in (("--attitude", attitude), ("--integrator", integrator),
                                              ("--nav-frame", nav_frame), ("--altitude", altitude))
@@ -175,12 +231,14 @@ def navigate(
             if nav_only:
                 raise ValueError(f"{nav_only[0]} is not supported with --gnss (the integration "
                                  "uses the default navigator; only --coning-samples applies)")
-            summary = run_navigate_aided(
-                imu, init, gnss, out, nav_table, integ_table,
-                {"filter": filter_kind.value if filter_kind else None, "states": states,
-                 "smooth": True if smooth else None, "coning_samples": coning_samples},
-                imu_axes=imu_axes, truth=truth, source=source, odometer_path=odometer,
-                calibration=calibration, time_offset=time_offset)
+            with JobProgress("INS/GNSS integration"):
+                summary = run_navigate_aided(
+                    imu, init, gnss, out, nav_table, integ_table,
+                    {"filter": filter_kind.value if filter_kind else None, "states": states,
+                     "smooth": True if smooth else None, "coning_samples": coning_samples},
+                    truth=truth, source=source, odometer_path=odometer,
+                    calibration=calibration, time_offset=time_offset,
+                    imu_options=imu_options, baro_path=baro, report=report)
     except (InputError, AlgorithmError, ValueError, OSError, NotImplementedError) as exc:
         _fail(exc)
     health = summary.get("health") or {}
@@ -189,6 +247,11 @@ def navigate(
     else:
         f = summary["final"]
         console.print(f"{summary['samples']} samples -> {summary['rows']} rows in {out}")
+        if summary.get("gnss_outside_imu_span"):
+            console.print(f"note: {summary['gnss_outside_imu_span']} GNSS epoch(s) outside the "
+                          "IMU time span were dropped", markup=False, highlight=False)
+        if summary.get("report"):
+            console.print(f"report: {summary['report']}", markup=False, highlight=False)
         if summary["mode"] == "aided":
             m = summary["measurements"]
             console.print(f"{summary['filter']} filter, {summary['states']} states: "
@@ -441,6 +504,9 @@ def allan(
     emit_config: Optional[Path] = typer.Option(
         None, "--emit-config", help="Write the filter noise mapped from the fit (an "
         "[integration] table in catalogue units, for navigate --config) to this TOML file."),
+    report: Optional[Path] = typer.Option(
+        None, "--report", help="Write an interactive HTML report to DIR/index.html (needs "
+        "plotly: strapdown[report])."),
     as_json: bool = typer.Option(False, "--json", help="Print the results as JSON."),
 ) -> None:
     """Overlapping Allan deviation of a static IMU log with fitted noise terms
@@ -451,6 +517,9 @@ def allan(
         result = allan_from_file(file, rate=rate, plot=plot, imu_axes=imu_axes)
         if emit_config is not None:
             result["integration"] = write_noise_config(result, emit_config)
+        if report is not None:
+            from .report.run_reports import allan_report
+            result["report"] = str(allan_report(report, result))
     except (InputError, ValueError, OSError) as exc:
         _fail(exc)
     if as_json:
@@ -554,6 +623,9 @@ def align(
     allow_degraded: bool = typer.Option(
         False, "--allow-degraded", help="Transfer: exit 0 even when the run ends degraded (most "
         "updates rejected or inconsistent innovations); otherwise exit 3 with a warning."),
+    report: Optional[Path] = typer.Option(
+        None, "--report", help="Write an interactive HTML report to DIR/index.html (needs "
+        "plotly: strapdown[report])."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as one JSON object."),
 ) -> None:
     """Initial alignment: on a stationary base (analytic, fine, two-position) or by transfer
@@ -619,6 +691,9 @@ def align(
                             accel_bias_sigma=q["--accel-bias-sigma"],
                             max_rate_scatter=q["--max-rate-scatter"],
                             max_force_scatter=q["--max-force-scatter"])
+        if report is not None:
+            from .report.run_reports import align_report
+            out["report"] = str(align_report(report, out))
     except (InputError, AlgorithmError, ValueError, OSError) as exc:
         _fail(exc)
     if as_json:
@@ -746,10 +821,14 @@ def study_damping(
 
 
 def _calibrate(what: str, imu: Path, segments: Path, lat: Optional[float], alt: float,
-               out: Optional[Path], rate: Optional[float], as_json: bool) -> None:
+               out: Optional[Path], rate: Optional[float], as_json: bool,
+               report: Optional[Path] = None) -> None:
     from .workflows.calibrate import run_calibrate
     try:
         summary = run_calibrate(what, imu, segments, out, lat=lat, alt=alt, rate=rate)
+        if report is not None:
+            from .report.run_reports import calibration_report
+            summary["report"] = str(calibration_report(report, summary))
     except (InputError, AlgorithmError, ValueError, OSError) as exc:
         _fail(exc)
     if as_json:
@@ -801,9 +880,12 @@ def _calibrate_command(what: str, doc: str) -> None:
         out: Optional[Path] = typer.Option(None, "--out", help="Calibration TOML to write."),
         rate: Optional[float] = typer.Option(None, "--rate", help="Sampling rate of the "
                                              "imucal CSV [Hz] (default 102.4)."),
+        report: Optional[Path] = typer.Option(
+            None, "--report", help="Write an interactive HTML report to DIR/index.html "
+            "(needs plotly: strapdown[report])."),
         as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
     ) -> None:
-        _calibrate(what, imu, segments, lat, alt, out, rate, as_json)
+        _calibrate(what, imu, segments, lat, alt, out, rate, as_json, report)
 
     command.__doc__ = doc
     calibrate_app.command(what)(command)
@@ -920,6 +1002,9 @@ def montecarlo(
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler "
                                             "address tcp://host:port (implies dask)."),
     resume: bool = typer.Option(False, "--resume", help="Skip the runs already stored."),
+    report: Optional[Path] = typer.Option(
+        None, "--report", help="Write an interactive HTML report to DIR/index.html (needs "
+        "plotly: strapdown[report])."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
 ) -> None:
     """Monte Carlo ensemble of a simulated INS/GNSS scenario: independent reproducible
@@ -929,6 +1014,9 @@ def montecarlo(
         result = run_scenario_montecarlo(scenario, n, out, seed=seed, executor=executor.value,
                                          workers=workers, scheduler=scheduler, resume=resume,
                                          progress=not as_json)
+        if report is not None:
+            from .report.run_reports import montecarlo_report
+            result["report"] = str(montecarlo_report(report, result))
     except (InputError, ValueError, OSError, ImportError) as exc:
         _fail(exc)
     if as_json:

@@ -6,7 +6,7 @@ the command line can show it as is.
 """
 from __future__ import annotations
 
-__all__ = ["InputError", "AlgorithmError"]
+__all__ = ["InputError", "OptionError", "AlgorithmError"]
 
 
 class InputError(ValueError):
@@ -45,6 +45,15 @@ class InputError(ValueError):
             where.append(f"{self._column_label} '{self.column}'")
         text = " ".join(self.message.splitlines())
         return f"{', '.join(where)}: {text}" if where else text
+
+
+class OptionError(InputError):
+    """A bad command-line option value: ``option '--gyro-unit': message``."""
+
+    def __init__(self, message: str, option: str) -> None:
+        super().__init__(message, column=option)
+
+    _column_label = "option"
 
 
 class AlgorithmError(RuntimeError):

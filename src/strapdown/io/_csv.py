@@ -91,18 +91,40 @@ class CsvTable:
 
     # ------------------------------------------------------------------ scanning
     @classmethod
-    def open(cls, path: str | os.PathLike, example_header: str = "") -> CsvTable:
+    def open(cls, path: str | os.PathLike, example_header: str = "", *,
+             names: Sequence[str] | None = None,
+             rename: dict[str, str] | None = None) -> CsvTable:
         """Read a file, locate its header and data lines.
 
         Comment lines (first non-blank character ``#``) and blank lines are
         skipped wherever they are; the first other line is the header.
 
+        An Apache Parquet file is read too (pyarrow): its columns (and a named
+        index) become the table, rendered as shortest-round-trip text, so every
+        check and message is the one of a CSV file; "line N" is then data row
+        N - 1 (the header counts as line 1). Any other binary file is refused
+        with its format named (:mod:`strapdown.io.detect`), never printed.
+
+        Parameters
+        ----------
+        path
+            The file.
+        example_header
+            A header shown in the message when the header is missing.
+        names
+            Column names of a file *without* a header row: every non-comment
+            line is data (``--columns a,b,c`` of the command line).
+        rename
+            ``{name in the file: our name}`` applied to the header
+            (``--columns t=time,...``); a name not in the header is an error.
+
         Raises
         ------
         InputError
-            File missing or unreadable; no header (empty file, or the first line
-            looks like numbers); duplicated or empty column names are allowed
-            here and rejected only when a needed column is duplicated.
+            File missing or unreadable; a binary file; no header (empty file,
+            or the first line looks like numbers) unless ``names`` is given;
+            duplicated or empty column names are allowed here and rejected
+            only when a needed column is duplicated.
         """
         name = os.fspath(path)
         try:
@@ -113,6 +135,13 @@ class CsvTable:
             raise InputError("is a directory; expected a CSV file", file=name) from None
         except OSError as exc:
             raise InputError(f"cannot read file: {exc.strerror or exc}", file=name) from None
+        from strapdown.io.detect import describe_binary, sniff_bytes
+        fmt = sniff_bytes(buf[:65536], Path(name).name)
+        if fmt == "parquet":
+            buf = _parquet_as_csv(name, buf)
+        elif fmt in ("ubx", "mat", "mat73", "hdf5", "rosbag1", "rosbag2", "binary"):
+            raise InputError(f"{describe_binary(fmt)}, not CSV text; expected a CSV file "
+                             "here", file=name)
         off0 = len(_BOM) if buf.startswith(_BOM) else 0
         arr = np.frombuffer(buf, dtype=np.uint8)
         nl = np.flatnonzero(arr == 10)
@@ -137,20 +166,32 @@ class CsvTable:
         if kept.size == 0:
             raise InputError(f"empty file: no header row; expected a header row{hint} "
                              "followed by data rows", file=name)
+        quoted = b'"' in buf
+        if names is not None:
+            return cls(name, buf, starts, ends, -1, kept, [str(n) for n in names], quoted)
         header_index = int(kept[0])
         header_bytes = buf[starts[header_index]:ends[header_index]]
         header = header_bytes.decode("utf-8", errors="replace").strip()
-        quoted = b'"' in buf
         if quoted:
-            names = next(csv.reader([header]))
+            header_names = next(csv.reader([header]))
         else:
-            names = header.split(",")
-        names = [n.strip().strip('"').strip() for n in names]
-        if all(_is_number(n) for n in names if n):
+            header_names = header.split(",")
+        header_names = [n.strip().strip('"').strip() for n in header_names]
+        if all(_is_number(n) for n in header_names if n):
             raise InputError(f"missing header row: the first non-comment line looks like data "
-                             f"('{_shorten(header)}'); expected column names{hint}",
-                             file=name, row=header_index + 1)
-        return cls(name, buf, starts, ends, header_index, kept[1:], names, quoted)
+                             f"('{_shorten(header)}'); expected column names{hint} (or "
+                             "declare the fields of a file without header with --columns "
+                             "a,b,c)", file=name, row=header_index + 1)
+        if rename:
+            for old in rename:
+                if old not in header_names:
+                    guess = suggest_name(old, header_names)
+                    hint2 = f" (did you mean '{guess}'?)" if guess else ""
+                    raise InputError(f"--columns names '{old}', which is not in the header"
+                                     f"{hint2}; found columns: {_listing(header_names)}",
+                                     file=name, row=header_index + 1, column=old)
+            header_names = [rename.get(n, n) for n in header_names]
+        return cls(name, buf, starts, ends, header_index, kept[1:], header_names, quoted)
 
     # ------------------------------------------------------------------ access
     @property
@@ -186,7 +227,12 @@ class CsvTable:
         """An :class:`InputError` for this file at data row ``row`` (or ``line``)."""
         if row is not None:
             line = self.line(row)
-        return InputError(message, file=self.path, row=line, column=column)
+        return InputError(message, file=self.path, row=line or None, column=column)
+
+    @property
+    def _header_where(self) -> str:
+        return (f"the header (line {self.header_line})" if self.header_line
+                else "the fields declared by --columns")
 
     def lines_span(self) -> str:
         """'lines a-b' covering the data rows, for whole-file messages."""
@@ -239,12 +285,12 @@ class CsvTable:
             if n < expected:
                 col = self.names[n]
                 raise self.error(
-                    f"wrong number of fields: found {n}, expected {expected} as in the header "
-                    f"(line {self.header_line}); the row ends before column '{col}'",
+                    f"wrong number of fields: found {n}, expected {expected} as in "
+                    f"{self._header_where}; the row ends before column '{col}'",
                     row=r, column=col)
             raise self.error(
-                f"wrong number of fields: found {n}, expected {expected} as in the header "
-                f"(line {self.header_line}); extra field {expected + 1} after the last column "
+                f"wrong number of fields: found {n}, expected {expected} as in "
+                f"{self._header_where}; extra field {expected + 1} after the last column "
                 f"'{self.names[-1]}'", row=r)
         self._fields_checked = True
 
@@ -362,6 +408,24 @@ class CsvTable:
             r, _, c = worst
             raise self.error(_cell_problem(self.cell(r, c)), row=r, column=c)
         return out
+
+
+def _parquet_as_csv(name: str, buf: bytes) -> bytes:
+    """A Parquet file as CSV text (header + shortest round-trip numbers)."""
+    try:
+        df = pd.read_parquet(io.BytesIO(buf))
+    except ImportError:
+        raise InputError("reading Parquet needs pyarrow: pip install 'strapdown[parquet]'",
+                         file=name) from None
+    except Exception as exc:                 # pyarrow raises its own error types
+        raise InputError(f"unreadable Parquet file: {' '.join(str(exc).split())[:200]}",
+                         file=name) from None
+    if df.index.name is not None or not isinstance(df.index, pd.RangeIndex):
+        if df.index.name is not None and df.index.name not in df.columns:
+            df = df.reset_index()
+    text = io.StringIO()
+    df.to_csv(text, index=False, lineterminator="\n")
+    return text.getvalue().encode("utf-8")
 
 
 def _is_number(text: str) -> bool:

@@ -37,6 +37,7 @@ import numpy as np
 import pandas as pd
 
 from strapdown.io.axes import mat_from_axes, normalize_axes
+from strapdown.io.units import parse_unit
 from strapdown.io._csv import (CsvTable, _check_min_rows, _fmt, check_increasing,
                                suggest_name, write_csv_atomic)
 
@@ -91,6 +92,12 @@ class ImuData:
         ``allow_gaps=True``).
     imu_axes : str
         Axis code of the sensor in the file (the data here are FRD).
+    time_origin : {"unix", "gps", "week"} or None
+        Time scale of ``t`` when the file tells it (:mod:`strapdown.io.timescale`:
+        seconds since 1970 or 1980 on the GPS scale, or seconds of GPS week
+        ``gps_week``); None for a time axis of unknown origin.
+    gps_week : int or None
+        The GPS week of ``time_origin="week"``.
     """
 
     t: np.ndarray
@@ -100,6 +107,8 @@ class ImuData:
     source: str | None = None
     gaps: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
     imu_axes: str = "FRD"
+    time_origin: str | None = None
+    gps_week: int | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in _COLUMNS:
@@ -192,7 +201,9 @@ def _find_gaps(t: np.ndarray) -> np.ndarray:
 
 
 def read_imu(path: str | os.PathLike, imu_axes: str = "FRD", allow_gaps: bool = False, *,
-             check_units: bool = True) -> ImuData:
+             check_units: bool = True, names: Sequence[str] | None = None,
+             rename: dict[str, str] | None = None, units: dict[str, str] | None = None,
+             time_origin: str | None = None) -> ImuData:
     """Read a generic IMU CSV file with validation.
 
     Parameters
@@ -212,6 +223,15 @@ def read_imu(path: str | os.PathLike, imu_axes: str = "FRD", allow_gaps: bool = 
     check_units
         Run the unit plausibility checks (deg/s, g, increment size). Turn off
         only for data that are really that extreme (e.g. free fall).
+    names, rename
+        Column names of a file without header, or ``{file name: our name}``
+        for a file with other names (:meth:`CsvTable.open`; ``--columns``).
+    units
+        Declared units ``{"gyro": "deg/s", "accel": "g", "time": "ms"}``
+        (:func:`strapdown.io.units.parse_unit`; counts as ``"1/131 deg/s"``):
+        the columns are converted to SI before the plausibility checks.
+    time_origin
+        Time scale of ``t`` if known (:attr:`ImuData.time_origin`).
 
     Returns
     -------
@@ -226,7 +246,7 @@ def read_imu(path: str | os.PathLike, imu_axes: str = "FRD", allow_gaps: bool = 
         Line numbers count every line of the file (header, comments, blanks).
     """
     code = normalize_axes(imu_axes)
-    table = CsvTable.open(path, _EXAMPLE)
+    table = CsvTable.open(path, _EXAMPLE, names=names, rename=rename)
     table.require(["t"], what="'t' [s] and rate or increment columns")
     kind = _choose_kind(table)
     cols = _COLUMNS[kind]
@@ -234,6 +254,11 @@ def read_imu(path: str | os.PathLike, imu_axes: str = "FRD", allow_gaps: bool = 
     table.require(cols, what=what)
     _check_min_rows(table, 2, "an IMU file needs at least 2 samples")
     data = table.read(["t", *cols])
+    for quantity, scale_cols in (("time", ("t",)), ("gyro", cols[:3]), ("accel", cols[3:])):
+        if units and units.get(quantity):
+            factor = parse_unit(units[quantity], quantity, None if quantity == "time" else kind)
+            for c in scale_cols:
+                data[c] = data[c] * factor
     t = data["t"]
     check_increasing(t, table)
 
@@ -260,7 +285,7 @@ def read_imu(path: str | os.PathLike, imu_axes: str = "FRD", allow_gaps: bool = 
         gyro = gyro @ mat.T
         accel = accel @ mat.T
     return ImuData(t=t, kind=kind, gyro=gyro, accel=accel, source=os.fspath(path), gaps=gaps,
-                   imu_axes=code)
+                   imu_axes=code, time_origin=time_origin)
 
 
 def _first_over(values: np.ndarray, limit: float) -> int | None:
@@ -275,14 +300,15 @@ def _check_units(table: CsvTable, kind: str, t: np.ndarray, data: dict[str, np.n
             r = _first_over(data[c], MAX_RATE)
             if r is not None:
                 raise table.error(f"{c} = {_fmt(data[c][r])} rad/s: |ω| > {MAX_RATE:g} rad/s "
-                                  "looks like deg/s; expected rad/s", row=r, column=c)
+                                  "looks like deg/s; expected rad/s (declare the unit with --gyro-unit deg/s)",
+                                  row=r, column=c)
         f = np.sqrt(data[cols[3]] ** 2 + data[cols[4]] ** 2 + data[cols[5]] ** 2)
         med = float(np.median(f))
         if med < MIN_MEDIAN_ACCEL:
             raise table.error(
                 f"accelerometer columns {', '.join(cols[3:])}: median |f| = {med:.4g} over "
                 f"{table.lines_span()} looks like g; expected m/s² (about 9.8 at rest; "
-                "multiply by 9.80665)", column=cols[3])
+                "declare it with --accel-unit g)", column=cols[3])
         return
     dt = np.diff(t)
     for c, limit, unit, rate_unit in ((cols[0], MAX_RATE, "rad", "rad/s"),

@@ -29,10 +29,16 @@ from ..estimation.integration import (FILTERS, IntegrationConfig, IntegrationHea
                                      integrate)
 from ..estimation.zupt import detect_standstill, standstill_epochs
 from ..io._csv import CsvTable, write_csv_atomic
+from ..io.baro_csv import read_baro
+from ..io.detect import sniff
 from ..io.gnss_csv import (SIGMA_COLUMNS, SIGMA_VELOCITY_COLUMNS, VELOCITY_COLUMNS,
-                           StaleEpochWarning, read_gnss)
+                           StaleEpochWarning)
+from ..io.load import ImuOptions, load_gnss, load_imu, load_trajectory
+from ..io.mounting import apply_mounting
 from ..io.odometer_csv import read_odometer
-from ..io.trajectory_csv import parse_init, parse_init_partial, read_trajectory, write_trajectory
+from ..io.save import write_solution
+from ..io.timescale import convert_origin
+from ..io.trajectory_csv import parse_init, parse_init_partial
 from ..mechanization.navigator import (PVA_COLUMNS, TRAJECTORY_COLUMNS, Navigator,
                                        NavigatorConfig, initial_row, trajectory_frame)
 
@@ -41,41 +47,61 @@ __all__ = ["run_navigate", "load_navigate_config", "data_integration_config",
 
 
 def read_imu_calibrated(imu_path: str | Path, imu_axes: str = "FRD",
-                        calibration: str | Path | None = None):
-    """:func:`read_imu` (or the imucal session CSV, detected by its columns), then the
-    sensor calibration of the TOML file ``calibration`` applied to the raw data
+                        calibration: str | Path | None = None,
+                        options: ImuOptions | None = None):
+    """The IMU record in any format :func:`strapdown.io.load.load_imu` reads (or the
+    imucal session CSV, detected by its columns), then the sensor calibration of the
+    TOML file ``calibration`` applied to the raw data
     (:meth:`ImuCalibration.correct_rates` / ``correct_increments``, block axes after the
-    ``imu_axes`` conversion)."""
+    axes conversion, before the mounting). ``options`` (the ``--imu-*`` declarations)
+    take precedence over ``imu_axes``."""
     from ..calibration.model import load_calibration
-    from ..calibration.session import read_calibration_imu
-    imu = read_calibration_imu(imu_path, imu_axes=imu_axes)
-    if calibration is None:
-        return imu
+    from ..calibration.session import IMUCAL_COLUMNS, read_calibration_imu
+    opts = options or ImuOptions(axes=imu_axes)
+    if sniff(imu_path) == "csv" and opts.columns is None and \
+            set(IMUCAL_COLUMNS[1:]) <= set(CsvTable.open(imu_path).names):
+        imu = read_calibration_imu(imu_path, imu_axes=opts.axes or "FRD")
+    else:
+        imu = load_imu(imu_path, replace(opts, mounting=None))
+    if calibration is not None:
+        imu = _calibrated(imu, calibration)
+    if opts.mounting is not None:
+        imu = apply_mounting(imu, opts.mounting)
+    return imu
+
+
+def _calibrated(imu, calibration: str | Path):
+    """The sensor calibration of the TOML file applied to raw IMU data."""
+    from ..calibration.model import load_calibration
     cal = load_calibration(calibration)
     if imu.kind == "rates":
         gyro, accel = cal.correct_rates(imu.gyro, imu.accel)
     else:
         gyro, accel = cal.correct_increments(imu.t, imu.gyro, imu.accel)
-    return type(imu)(t=imu.t, kind=imu.kind, gyro=gyro, accel=accel, source=imu.source,
-                     gaps=imu.gaps, imu_axes=imu.imu_axes)
+    return replace(imu, gyro=gyro, accel=accel)
 
 
 def run_navigate(imu_path: str | Path, init: str, out: str | Path,
                  config: NavigatorConfig, imu_axes: str = "FRD",
                  chunk: int = 1_000_000, progress=None,
                  truth: str | Path | None = None,
-                 calibration: str | Path | None = None) -> dict[str, Any]:
-    """Read an IMU CSV, navigate from ``init`` and write the trajectory CSV.
+                 calibration: str | Path | None = None,
+                 imu_options: ImuOptions | None = None,
+                 report: str | Path | None = None) -> dict[str, Any]:
+    """Read an IMU record, navigate from ``init`` and write the trajectory.
 
-    The output is written atomically: on any error no file is left under
-    ``out``. Returns a summary (rows, duration, final state; with ``truth``
-    also the errors of :func:`truth_metrics`).
+    The output (format by extension, :func:`strapdown.io.save.write_solution`)
+    is written atomically: on any error no file is left under ``out``. Returns
+    a summary (rows, duration, final state; with ``truth`` also the errors of
+    :func:`truth_metrics`). ``report``: folder of the HTML report.
     """
     pva = parse_init(init)
-    imu = read_imu_calibrated(imu_path, imu_axes, calibration)
+    imu = read_imu_calibrated(imu_path, imu_axes, calibration, imu_options)
     nav = Navigator(pva, config, imu.kind)
     parts = [initial_row(pva, imu.t[0])]
     n = len(imu.t)
+    if progress is not None and hasattr(progress, "total"):
+        progress.total = n           # a JobProgress shows a bar over the samples
     for start in range(0, n, chunk):
         stop = min(n, start + chunk)
         rows = nav.process_arrays(imu.t[start:stop], imu.gyro[start:stop],
@@ -88,15 +114,26 @@ def run_navigate(imu_path: str | Path, init: str, out: str | Path,
         bad = traj.index[~np.isfinite(traj.to_numpy()).all(axis=1)][0]
         raise InputError(f"navigation diverged (non-finite state) at t = {bad:.6f} s",
                          file=str(imu_path))
-    metrics = truth_metrics(traj, truth) if truth is not None else None
-    write_trajectory(traj, out)
+    truth_frame = load_trajectory(truth) if truth is not None else None
+    metrics = truth_metrics(traj, truth_frame) if truth is not None else None
+    traj.attrs.update(time_origin=imu.time_origin, gps_week=imu.gps_week)
+    write_solution(traj, out, name=Path(out).stem)
+    if report is not None:
+        from ..report.navigation_report import navigation_report
+        try:
+            navigation_report(report, trajectory=traj, truth=truth_frame,
+                              title=f"strapdown navigate: {Path(imu_path).name}")
+        except BaseException:
+            Path(out).unlink(missing_ok=True)
+            raise
     last = traj.iloc[-1]
     summary = {"imu": str(imu_path), "kind": imu.kind, "samples": n, "mode": "inertial",
                "rows": len(traj), "out": str(out), "t0": float(traj.index[0]),
                "t1": float(traj.index[-1]),
                "config": {k: getattr(config, k) for k in config.__dataclass_fields__},
                "final": {c: float(last[c]) for c in PVA_COLUMNS},
-               "calibration": None if calibration is None else str(calibration)}
+               "calibration": None if calibration is None else str(calibration),
+               "report": None if report is None else str(Path(report) / "index.html")}
     if metrics is not None:
         summary["metrics"] = metrics
     return summary
@@ -132,6 +169,8 @@ UNKNOWN_LEVER_ARM_SIGMA = 1.0
 #: Default time over which a random-walk bias grows to its bias instability [s]
 #: (the convention of the :class:`IntegrationConfig` defaults: density = BI / 30).
 BIAS_RW_TIME = 900.0
+#: σ [m] of a barometric height whose file has no ``sigma_alt`` column.
+BARO_SIGMA = 2.0
 
 
 def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
@@ -378,26 +417,60 @@ def _gnss_line_error(path: str | Path, row: int, column: str, message: str) -> I
     return table.error(message, row=row, column=column)
 
 
-def prepare_gnss(path: str | Path, t0: float, t1: float, table: Mapping[str, Any]
-                 ) -> tuple[pd.DataFrame, dict[str, Any]]:
-    """Read and check a GNSS CSV for :func:`integrate`.
+def _on_imu_time_scale(gnss: pd.DataFrame, imu_origin: str | None, imu_week: int | None
+                       ) -> tuple[pd.DataFrame, str | None]:
+    """GNSS time tags on the IMU's time scale when both scales are known and differ
+    (:func:`strapdown.io.timescale.convert_origin`); the conversion made, or None."""
+    g_origin = gnss.attrs.get("time_origin")
+    if imu_origin is None or g_origin is None or g_origin == imu_origin:
+        return gnss, None
+    t = convert_origin(gnss.index.to_numpy(float), g_origin, imu_origin,
+                       gps_week=gnss.attrs.get("gps_week") if g_origin == "week" else imu_week)
+    out = gnss.copy()
+    out.index = pd.Index(t, name="t")
+    return out, f"{g_origin} -> {imu_origin}"
 
-    :func:`~strapdown.io.gnss_csv.read_gnss` checks order, σ > 0 and finite
-    values; here the epochs are also checked against the IMU span
-    ``[t0, t1]`` (errors name the file, line and column), missing σ columns are
-    filled from ``gnss_sigma_*`` (else an error), and stale epochs are dropped
-    unless ``stale = "use"``.
+
+#: GNSS columns the integration uses (the readers' extra columns are dropped).
+_GNSS_VALUES = ("lat", "lon", "alt") + SIGMA_COLUMNS + VELOCITY_COLUMNS + SIGMA_VELOCITY_COLUMNS
+_GNSS_USED = _GNSS_VALUES + ("stale", "t_received")
+
+
+def prepare_gnss(path: str | Path, t0: float, t1: float, table: Mapping[str, Any], *,
+                 time_origin: str | None = None, gps_week: int | None = None
+                 ) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Read and check GNSS fixes for :func:`integrate`.
+
+    Any format of :func:`strapdown.io.load.load_gnss`; its readers check order,
+    σ > 0 and finite values. The time tags are put on the IMU's time scale
+    (``time_origin``/``gps_week`` of the IMU data, when both are known). Epochs
+    outside the IMU span ``[t0, t1]`` are dropped and counted
+    (``info["outside_imu_span"]``; none left is an error that shows both
+    spans); missing σ columns are filled from ``gnss_sigma_*`` (else an error),
+    and stale epochs are dropped unless ``stale = "use"``.
     """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", StaleEpochWarning)
-        gnss = read_gnss(path, extra=False)
+        gnss = load_gnss(path)
+    gnss, converted = _on_imu_time_scale(gnss, time_origin, gps_week)
+    for c in [c for c in gnss.columns if c not in _GNSS_USED]:
+        del gnss[c]
+    if "stale" not in gnss.columns:
+        from ..io.gnss_csv import find_stale
+        gnss["stale"] = find_stale(gnss[[c for c in _GNSS_VALUES if c in gnss.columns]]
+                                   .to_numpy(float))
     t = gnss.index.to_numpy(float)
     outside = (t < t0) | (t > t1)
-    if outside.any():
-        r = int(np.argmax(outside))
-        raise _gnss_line_error(path, r, "t", f"GNSS epoch t = {float(t[r])!r} s is outside the "
-                               f"IMU time span [{t0!r}, {t1!r}] s")
-    info: dict[str, Any] = {"epochs": len(gnss), "stale": int(gnss["stale"].sum())}
+    if outside.all():
+        raise InputError(f"no GNSS epoch inside the IMU time span [{t0!r}, {t1!r}] s: the "
+                         f"fixes span [{float(t[0])!r}, {float(t[-1])!r}] s"
+                         + ("" if converted else " (different time scales? the IMU time "
+                            "tags must be on the GNSS time scale, or use --time-offset)"),
+                         file=str(path))
+    info: dict[str, Any] = {"epochs": len(gnss), "outside_imu_span": int(outside.sum()),
+                            "time_scale": converted}
+    gnss = gnss[~outside]
+    info["stale"] = int(gnss["stale"].sum())
     if not all(c in gnss.columns for c in SIGMA_COLUMNS):
         sh, sv = table.get("gnss_sigma_horizontal"), table.get("gnss_sigma_vertical")
         if sh is None or sv is None:
@@ -520,8 +593,10 @@ def _slerp_truth(truth: pd.DataFrame, times: np.ndarray) -> pd.DataFrame:
     return pd.DataFrame(out, index=pd.Index(times, name="t"))
 
 
-def truth_metrics(traj: pd.DataFrame, truth_path: str | Path) -> dict[str, Any]:
-    """RMS and maximum errors of ``traj`` against a truth trajectory CSV.
+def truth_metrics(traj: pd.DataFrame, truth_path: str | Path | pd.DataFrame
+                  ) -> dict[str, Any]:
+    """RMS and maximum errors of ``traj`` against a truth trajectory (a file of any format
+    :func:`strapdown.io.load.load_trajectory` reads, or its frame).
 
     The truth is interpolated to the output times inside its span (linear in
     position and velocity, slerp in attitude; output rows outside the truth
@@ -531,7 +606,11 @@ def truth_metrics(traj: pd.DataFrame, truth_path: str | Path) -> dict[str, Any]:
     [m/s], heading error (the down component of the NED attitude error) and
     total attitude error angle [deg].
     """
-    truth = read_trajectory(truth_path, extra=False)
+    if isinstance(truth_path, pd.DataFrame):
+        truth = truth_path
+        truth_path = truth.attrs.get("source", "truth")
+    else:
+        truth = load_trajectory(truth_path)
     tt = truth.index.to_numpy(float)
     times = traj.index.to_numpy(float)
     keep = (times >= tt[0] - 1e-9) & (times <= tt[-1] + 1e-9)
@@ -561,11 +640,12 @@ def truth_metrics(traj: pd.DataFrame, truth_path: str | Path) -> dict[str, Any]:
 
 
 def sidecar_paths(out: str | Path) -> dict[str, Path]:
-    """``<stem>_sigma.csv``, ``<stem>_innovations.csv``, ``<stem>_rejected.csv`` and
-    ``<stem>_events.csv`` (recovery events) next to ``out``."""
+    """``<stem>_sigma.csv``, ``<stem>_innovations.csv``, ``<stem>_rejected.csv``,
+    ``<stem>_events.csv`` (recovery events) and ``<stem>_sensor_errors.csv`` next to
+    ``out``."""
     out = Path(out)
     return {k: out.with_name(f"{out.stem}_{k}.csv")
-            for k in ("sigma", "innovations", "rejected", "events")}
+            for k in ("sigma", "innovations", "rejected", "events", "sensor_errors")}
 
 
 def _merge_epochs(traj: pd.DataFrame, epochs: pd.DataFrame, tol: float = 1e-9) -> pd.DataFrame:
@@ -588,7 +668,10 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
                        imu_axes: str = "FRD", truth: str | Path | None = None,
                        source: str | None = None, odometer_path: str | Path | None = None,
                        calibration: str | Path | None = None,
-                       time_offset: str | float | None = None) -> dict[str, Any]:
+                       time_offset: str | float | None = None,
+                       imu_options: ImuOptions | None = None,
+                       baro_path: str | Path | None = None,
+                       report: str | Path | None = None) -> dict[str, Any]:
     """INS/GNSS navigation: read the inputs, run :func:`integrate`, write the outputs.
 
     ``init``: the ``--init`` text; None, ``auto`` or a partial line (empty
@@ -604,11 +687,23 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
     the rows at the GNSS epochs replaced by the corrected (post-update)
     solution; open loop, the corrected solution at the GNSS epochs only (the
     free-running INS is not an estimate); with smoothing, the RTS-smoothed
-    solution at the GNSS epochs. Next to it ``<stem>_sigma.csv`` (posterior σ
-    per state at each epoch, SI; smoothed σ with smoothing),
-    ``<stem>_innovations.csv`` and ``<stem>_rejected.csv`` (gated
-    measurements). All files are written atomically, sidecars first; on an
-    error none is left.
+    solution at every row of the forward solution
+    (:func:`strapdown.estimation.smoothed_output.smoothed_at_rows`: the RTS
+    epochs, with the smoothed correction interpolated between them). The format
+    of ``out`` follows its extension (:func:`strapdown.io.save.write_solution`:
+    CSV, Parquet, KML, GPX, GeoJSON, RTKLIB ``.pos``, KF-GINS ``.nav``). Next
+    to it ``<stem>_sigma.csv`` (posterior σ per state at each epoch, SI;
+    smoothed σ with smoothing), ``<stem>_innovations.csv``,
+    ``<stem>_rejected.csv`` (gated measurements), ``<stem>_events.csv`` and
+    ``<stem>_sensor_errors.csv`` (estimated biases and scale factors per epoch,
+    SI). All files are written atomically, sidecars first; on an error none is
+    left. ``report``: a folder for the HTML report
+    (:func:`strapdown.report.navigation_report.navigation_report`).
+
+    ``imu_options``: declarations for the IMU file (:class:`ImuOptions`: format
+    options, units, mounting). ``baro_path``: barometric heights
+    (:func:`strapdown.io.baro_csv.read_baro`; ``sigma_alt`` default
+    :data:`BARO_SIGMA`).
 
     ``odometer_path``: odometer CSV (:func:`strapdown.io.read_odometer`).
     ``[integration] zupt = "detect"``: zero-velocity updates at the standstills
@@ -621,9 +716,10 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
             raise ConfigError("with --gnss only [navigator] coning_samples is used; remove "
                               f"'{key}'", file=source, key=f"navigator.{key}")
     given = parse_init_partial(init if init is not None else "auto")
-    imu = read_imu_calibrated(imu_path, imu_axes, calibration)
+    imu = read_imu_calibrated(imu_path, imu_axes, calibration, imu_options)
     t, dth, dv = imu_increments(imu)
-    gnss, ginfo = prepare_gnss(gnss_path, float(t[0]), float(t[-1]), integration)
+    gnss, ginfo = prepare_gnss(gnss_path, float(t[0]), float(t[-1]), integration,
+                               time_origin=imu.time_origin, gps_week=imu.gps_week)
     cfg, sensor_info = data_integration_config(
         t, dth, dv, gnss, integration, overrides, source=source,
         coning_samples=overrides.get("coning_samples") or navigator.get("coning_samples"))
@@ -659,6 +755,13 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
         n_odo = len(odometer)
         inside = (odometer.index >= t[0]) & (odometer.index <= t[-1])
         odometer = odometer[inside]      # the IMU span decides; counted in the summary
+    baro, n_baro = None, 0
+    if baro_path is not None:
+        baro = read_baro(baro_path)
+        n_baro = len(baro)
+        baro = baro[(baro.index > t[0]) & (baro.index <= t[-1])]
+        if "sigma_alt" not in baro.columns:
+            baro = baro.assign(sigma_alt=BARO_SIGMA)
     zupt, n_still = None, 0
     if integration["zupt"] == "detect":
         root_f = math.sqrt(1.0 / float(np.median(np.diff(t))))
@@ -673,14 +776,21 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
     with warnings.catch_warnings():
         # the verdict is in the summary ("health"); the command line reports it once
         warnings.simplefilter("ignore", IntegrationHealthWarning)
-        res = integrate((t, dth, dv), gnss, pva, cfg, odometer=odometer, zupt=zupt)
+        res = integrate((t, dth, dv), gnss, pva, cfg, baro=baro, odometer=odometer,
+                        zupt=zupt)
     if getattr(cfg, "smooth", False):
         smoothed = getattr(res, "smoothed", None)
         if not isinstance(smoothed, pd.DataFrame) or smoothed.empty:
             raise AlgorithmError("smoothing was requested but the integration returned no "
                                  "smoothed trajectory (IntegrationResult.smoothed)")
-        traj = smoothed[TRAJECTORY_COLUMNS]
-        kind = "smoothed epochs"
+        if cfg.feedback == "closed":
+            from ..estimation.smoothed_output import smoothed_at_rows
+            forward = pd.concat([initial_row(pva, t[0]), res.trajectory])
+            traj = smoothed_at_rows(forward, res.epochs, smoothed)[TRAJECTORY_COLUMNS]
+            kind = "smoothed"
+        else:
+            traj = smoothed[TRAJECTORY_COLUMNS]
+            kind = "smoothed epochs"
         sig_cols = [c for c in smoothed.columns if str(c).startswith("sigma_")]
         sigma_frame = smoothed[sig_cols].rename(columns=lambda c: str(c)[len("sigma_"):])
     elif cfg.feedback == "closed":
@@ -694,19 +804,32 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
     if not np.all(np.isfinite(values)):
         bad = traj.index[~np.isfinite(values).all(axis=1)][0]
         raise AlgorithmError(f"integration diverged (non-finite state) at t = {bad:.6f} s")
-    metrics = truth_metrics(traj, truth) if truth is not None else None
+    truth_frame = load_trajectory(truth) if truth is not None else None
+    metrics = truth_metrics(traj, truth_frame) if truth is not None else None
 
     side = sidecar_paths(out)
-    sigma = (sigma_frame if kind == "smoothed epochs" else res.sigma).reset_index()
+    sigma_t = sigma_frame if kind.startswith("smoothed") else res.sigma
+    sigma = sigma_t.reset_index()
     events = res.events.assign(states=[";".join(map(str, v)) for v in res.events["states"]],
                                info=[json.dumps(v) for v in res.events["info"]])
+    sensor = (smoothed if kind.startswith("smoothed") else res.sensor_errors)
+    sensor = sensor[[c for c in res.sensor_errors.columns if c in sensor.columns]]
+    traj.attrs.update(time_origin=imu.time_origin, gps_week=imu.gps_week)
     written: list[Path] = []
     try:
         for key, frame in (("sigma", sigma), ("innovations", res.innovations),
-                           ("rejected", res.rejected), ("events", events)):
+                           ("rejected", res.rejected), ("events", events),
+                           ("sensor_errors", sensor.reset_index())):
             write_csv_atomic(frame, side[key], "%.17g")
             written.append(side[key])
-        write_trajectory(traj, out)
+        write_solution(traj, out, sigma=sigma_t, name=Path(out).stem)
+        written.append(Path(out))
+        if report is not None:
+            from ..report.navigation_report import navigation_report
+            written.append(navigation_report(
+                report, trajectory=traj, sigma=sigma_t, innovations=res.innovations,
+                sensor_errors=sensor, events=res.events, health=res.health, gnss=gnss,
+                truth=truth_frame, title=f"strapdown navigate: {Path(imu_path).name}"))
     except BaseException:
         for p in written:
             p.unlink(missing_ok=True)
@@ -724,7 +847,11 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
         "gnss_stale": ginfo["stale"], "gnss_velocity": ginfo["velocity"],
         "odometer": None if odometer_path is None else str(odometer_path),
         "calibration": None if calibration is None else str(calibration),
-        "odometer_epochs": n_odo,
+        "odometer_epochs": n_odo, "baro": None if baro_path is None else str(baro_path),
+        "baro_epochs": n_baro, "baro_epochs_used": 0 if baro is None else len(baro),
+        "gnss_outside_imu_span": ginfo["outside_imu_span"],
+        "gnss_time_scale": ginfo["time_scale"],
+        "report": None if report is None else str(Path(report) / "index.html"),
         "odometer_epochs_used": 0 if odometer is None else len(odometer),
         "zupt_standstills": n_still, "zupt_epochs": 0 if zupt is None else len(zupt),
         "mode": "aided", "output": kind, "rows": len(traj), "out": str(out),
