@@ -142,6 +142,9 @@ def navigate(
         "found by content: INS/GNSS integration; also writes <stem>_sigma.csv, "
         "<stem>_innovations.csv, <stem>_rejected.csv, <stem>_events.csv, "
         "<stem>_sensor_errors.csv. Epochs outside the IMU span are dropped and counted."),
+    gnss_format: Optional[str] = typer.Option(
+        None, "--gnss-format", help="Force the GNSS reader: csv, pos, nmea (e.g. the NMEA "
+        "sentences of a UBX log), ubx, kf-gins, rosbag, navego (default: found by content)."),
     baro: Optional[Path] = typer.Option(
         None, "--baro", help="Barometric height CSV (t, alt [, sigma_alt]) (with --gnss)."),
     report: Optional[Path] = typer.Option(
@@ -204,6 +207,7 @@ def navigate(
                                                ("--smooth", smooth or None),
                                                ("--odometer", odometer),
                                                ("--baro", baro),
+                                               ("--gnss-format", gnss_format),
                                                ("--time-offset", time_offset),
                                                ("--allow-degraded", allow_degraded or None))
                           if v is not None]
@@ -238,7 +242,8 @@ def navigate(
                      "smooth": True if smooth else None, "coning_samples": coning_samples},
                     truth=truth, source=source, odometer_path=odometer,
                     calibration=calibration, time_offset=time_offset,
-                    imu_options=imu_options, baro_path=baro, report=report)
+                    imu_options=imu_options, baro_path=baro, report=report,
+                    gnss_format=gnss_format)
     except (InputError, AlgorithmError, ValueError, OSError, NotImplementedError) as exc:
         _fail(exc)
     health = summary.get("health") or {}
@@ -428,22 +433,72 @@ def bench(
 
 @app.command()
 def simulate(
-    scenario: Path = typer.Argument(..., help="Scenario TOML file."),
+    scenario: Path = typer.Argument(..., help="Scenario TOML file, or a gnss-ins-sim motion "
+                                    "definition CSV."),
     out: Path = typer.Option(..., "--out", help="Output directory."),
     as_json: bool = typer.Option(False, "--json", help="Print the scenario record as JSON."),
 ) -> None:
     """Simulate a scenario: truth trajectory, ideal and measured IMU, aiding data, and
-    scenario.json with the resolved parameters, seed and file hashes."""
+    scenario.json with the resolved parameters, seed and file hashes; then print the
+    navigate command (and write the navigate.toml) that matches the scenario."""
     from .workflows.simulate import load_scenario, run_simulate
     try:
-        record = run_simulate(load_scenario(scenario), out)
+        with JobProgress("simulating"):
+            record = run_simulate(load_scenario(scenario), out)
     except (InputError, ValueError, OSError) as exc:
         _fail(exc)
     if as_json:
         _emit_json(record)
     else:
         console.print(f"{record['samples']} IMU samples; written to {out}: "
-                      + ", ".join(f["path"] for f in record["files"].values()))
+                      + ", ".join(f["path"] for f in record["files"].values()),
+                      markup=False, highlight=False)
+        if "next" in record:
+            console.print("next step (settings in navigate.toml):", markup=False,
+                          highlight=False)
+            sys.stdout.write(record["next"]["command"] + "\n")
+
+
+@app.command()
+def convert(
+    src: Path = typer.Argument(..., metavar="IN", help="Input: IMU record, GNSS fixes or "
+                               "trajectory in any format the loaders read (found by "
+                               "content), or a KF-GINS YAML configuration."),
+    dst: Path = typer.Argument(..., metavar="OUT", help="Output; format by extension: .csv, "
+                               ".parquet, .kml, .gpx, .geojson, .pos (RTKLIB), .nav "
+                               "(KF-GINS), .toml (from a KF-GINS YAML)."),
+    what: Optional[str] = typer.Option(None, "--what", help="imu | gnss | trajectory "
+                                       "(default: from the content)."),
+    imu_axes: Optional[str] = typer.Option(None, "--imu-axes", help=AXES_HELP),
+    columns: Optional[str] = typer.Option(None, "--columns", help=COLUMNS_HELP),
+    gyro_unit: Optional[str] = typer.Option(None, "--gyro-unit", help=GYRO_UNIT_HELP),
+    accel_unit: Optional[str] = typer.Option(None, "--accel-unit", help=ACCEL_UNIT_HELP),
+    time_unit: Optional[str] = typer.Option(None, "--time-unit", help=TIME_UNIT_HELP),
+    mounting: Optional[str] = typer.Option(None, "--mounting", help=MOUNTING_HELP),
+    imu_tag: Optional[Path] = typer.Option(None, "--imu-tag", help=TAG_HELP),
+    as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
+) -> None:
+    """Convert between file formats: IMU records, GNSS fixes and trajectories (to map
+    formats KML/GPX/GeoJSON, RTKLIB .pos for rtkplot, KF-GINS .nav, CSV, Parquet), and a
+    KF-GINS YAML configuration into navigate settings."""
+    from .workflows.convert import run_convert
+    try:
+        opts = _imu_options(imu_axes, columns, gyro_unit, accel_unit, time_unit, mounting,
+                            imu_tag, None)
+        summary = run_convert(src, dst, what=what, imu_options=opts)
+    except (InputError, ValueError, OSError) as exc:
+        _fail(exc)
+    if as_json:
+        _emit_json(summary)
+    elif summary["kind"] == "kf-gins yaml":
+        console.print(f"navigate settings written to {summary['out']}; --init "
+                      f"{summary['init']}", markup=False, highlight=False, soft_wrap=True)
+        for key, why in summary["unmapped"].items():
+            console.print(f"  not translated: {key}: {why}", markup=False, highlight=False)
+    else:
+        console.print(f"{summary['rows']} {summary['kind']} rows ({summary['t0']:.3f} .. "
+                      f"{summary['t1']:.3f} s) -> {summary['out']}", markup=False,
+                      highlight=False)
 
 
 @app.command()
@@ -500,7 +555,7 @@ def allan(
     file: Path = typer.Argument(..., help="IMU CSV (rates or increments)."),
     rate: Optional[float] = typer.Option(None, "--rate", help="Sample rate [Hz] (default: from t)."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write the log-log plot to this PNG."),
-    imu_axes: str = typer.Option("FRD", "--imu-axes", help="Sensor axes of the file."),
+    imu_axes: Optional[str] = typer.Option(None, "--imu-axes", help=AXES_HELP),
     emit_config: Optional[Path] = typer.Option(
         None, "--emit-config", help="Write the filter noise mapped from the fit (an "
         "[integration] table in catalogue units, for navigate --config) to this TOML file."),
@@ -518,7 +573,7 @@ def allan(
         if emit_config is not None:
             result["integration"] = write_noise_config(result, emit_config)
         if report is not None:
-            from .report.run_reports import allan_report
+            from .report.command_reports import allan_report
             result["report"] = str(allan_report(report, result))
     except (InputError, ValueError, OSError) as exc:
         _fail(exc)
@@ -692,7 +747,7 @@ def align(
                             max_rate_scatter=q["--max-rate-scatter"],
                             max_force_scatter=q["--max-force-scatter"])
         if report is not None:
-            from .report.run_reports import align_report
+            from .report.command_reports import align_report
             out["report"] = str(align_report(report, out))
     except (InputError, AlgorithmError, ValueError, OSError) as exc:
         _fail(exc)
@@ -827,7 +882,7 @@ def _calibrate(what: str, imu: Path, segments: Path, lat: Optional[float], alt: 
     try:
         summary = run_calibrate(what, imu, segments, out, lat=lat, alt=alt, rate=rate)
         if report is not None:
-            from .report.run_reports import calibration_report
+            from .report.command_reports import calibration_report
             summary["report"] = str(calibration_report(report, summary))
     except (InputError, AlgorithmError, ValueError, OSError) as exc:
         _fail(exc)
@@ -1015,7 +1070,7 @@ def montecarlo(
                                          workers=workers, scheduler=scheduler, resume=resume,
                                          progress=not as_json)
         if report is not None:
-            from .report.run_reports import montecarlo_report
+            from .report.command_reports import montecarlo_report
             result["report"] = str(montecarlo_report(report, result))
     except (InputError, ValueError, OSError, ImportError) as exc:
         _fail(exc)

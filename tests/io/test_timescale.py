@@ -7,9 +7,18 @@ import numpy as np
 import pytest
 
 from strapdown.io import rtklib_pos
-from strapdown.io.timescale import (GPS_EPOCH_UNIX, LEAP_SECONDS, TIME_ORIGINS, WEEK_SECONDS,
-                                    convert_origin, from_week_sow, gps_minus_utc, gps_to_utc,
-                                    utc_to_gps, week_sow)
+from strapdown.io.timescale import (
+    GPS_EPOCH_UNIX,
+    LEAP_SECONDS,
+    TIME_ORIGINS,
+    WEEK_SECONDS,
+    convert_origin,
+    from_week_sow,
+    gps_minus_utc,
+    gps_to_utc,
+    utc_to_gps,
+    week_sow,
+)
 
 
 def utc(y, mo, d, h=0, mi=0, s=0.0):

@@ -612,7 +612,7 @@ def _save_figure(fig, path: str | os.PathLike) -> str:
 
 
 def allan_from_file(path: str | os.PathLike, rate: float | None = None,
-                    columns: Sequence[str] | str | None = None, *, imu_axes: str = "FRD",
+                    columns: Sequence[str] | str | None = None, *, imu_axes: str | None = None,
                     taus: str | ArrayLike = "auto",
                     terms: Sequence[str] = _DEFAULT_TERMS, fit: bool = True,
                     plot: str | os.PathLike | None = None,
@@ -624,7 +624,8 @@ def allan_from_file(path: str | os.PathLike, rate: float | None = None,
     Parameters
     ----------
     path
-        Generic IMU CSV (rates or increments; :func:`strapdown.io.read_imu`).
+        IMU record in any format of :func:`strapdown.io.load.load_imu` (CSV, Parquet,
+        PSINS, KF-GINS, UBX ESF, .mat, ROS bag).
         For increments the first row (whose increment is not used) is
         dropped.
     rate
@@ -634,7 +635,7 @@ def allan_from_file(path: str | os.PathLike, rate: float | None = None,
         ...), ``gyro`` / ``accel`` for three axes, a comma-separated string;
         default all six.
     imu_axes, allow_gaps
-        Passed to :func:`~strapdown.io.imu_csv.read_imu`.
+        Passed to :func:`~strapdown.io.load.load_imu`.
     taus, terms, fit
         Cluster times (:func:`allan_deviation`), noise terms and whether to fit
         them (:func:`fit_noise_terms`).
@@ -667,10 +668,10 @@ def allan_from_file(path: str | os.PathLike, rate: float | None = None,
         From the reader (naming file, line, column), an unknown column, a
         rate that is not positive, an unwritable plot path.
     """
-    from strapdown.io.imu_csv import read_imu
+    from strapdown.io.load import ImuOptions, load_imu
 
     name = os.fspath(path)
-    imu = read_imu(path, imu_axes, allow_gaps=allow_gaps)
+    imu = load_imu(path, ImuOptions(axes=imu_axes, allow_gaps=allow_gaps))
     t = imu.t
     values = np.hstack((imu.gyro, imu.accel))
     if imu.kind == "increments":

@@ -30,6 +30,23 @@ RTKLIB solutions (:func:`read_rtklib_pos`), RTKLIB-tagged IMU logs
 ``ubx`` extra, pyubx2)
     Into the GNSS fix frame of :mod:`strapdown.io.gnss_csv` and :class:`ImuData`.
 
+Any format, found by content (:mod:`strapdown.io.load`, :mod:`strapdown.io.detect`)
+    :func:`load_imu` (CSV, Parquet, PSINS ``.imu``, KF-GINS text, RTKLIB log +
+    ``.tag``, UBX ESF-RAW/ESF-MEAS, PSINS/NaveGo ``.mat``, ROS bags),
+    :func:`load_gnss` (CSV, Parquet, RTKLIB ``.pos``, NMEA 0183, UBX NAV-PVT,
+    KF-GINS GNSS text, NaveGo ``.mat``, ROS NavSatFix), :func:`load_trajectory`
+    (CSV, Parquet, KF-GINS ``.nav``, PSINS ``avp``, NaveGo ``ref``);
+    :class:`ImuOptions` declares field names (``--columns``), units
+    (:mod:`strapdown.io.units`), axes and the mounting (:mod:`strapdown.io.mounting`).
+Writers by extension (:func:`write_solution`)
+    CSV, Parquet, KML/GPX/GeoJSON (:mod:`strapdown.io.geo_export`), RTKLIB ``.pos``
+    (:mod:`strapdown.io.rtklib_pos_write`), KF-GINS ``.nav`` (:mod:`strapdown.io.kfgins`).
+Time scales (:mod:`strapdown.io.timescale`)
+    GPS week + seconds of week, GPST/UTC leap seconds, Unix time; ``attrs["time_origin"]``
+    of a GNSS frame and :attr:`ImuData.time_origin` say which a file uses.
+pyins DataFrames (:mod:`strapdown.io.pyins_frames`)
+    increments and trajectories both ways.
+
 Other formats can reuse :func:`read_csv_columns` / :class:`CsvTable` and
 :func:`check_increasing` for the same checks and messages.
 """
@@ -45,7 +62,11 @@ from strapdown.io.rtklib_pos import read_rtklib_pos
 from strapdown.io.trajectory_csv import (QUAT_COLUMNS, STATE_COLUMNS, TRAJECTORY_COLUMNS,
                                          parse_init, parse_init_partial, read_trajectory,
                                          write_trajectory)
-from strapdown.io.ubx import read_ubx_pvt
+from strapdown.io.ubx import read_ubx_imu, read_ubx_pvt
+from strapdown.io.nmea import read_nmea
+from strapdown.io.baro_csv import read_baro
+from strapdown.io.load import ImuOptions, load_gnss, load_imu, load_trajectory
+from strapdown.io.save import write_solution
 
 __all__ = [
     "AXIS_LETTERS", "mat_from_axes", "normalize_axes",
@@ -54,5 +75,6 @@ __all__ = [
     "parse_init", "read_csv_columns", "read_trajectory", "write_csv_atomic",
     "write_trajectory", "read_gnss", "write_gnss", "KingstonDrive", "read_kingston",
     "read_odometer", "parse_init_partial", "read_rtklib_pos", "read_rtklib_imu",
-    "read_ubx_pvt",
+    "read_ubx_pvt", "read_ubx_imu", "read_nmea", "read_baro", "ImuOptions", "load_imu",
+    "load_gnss", "load_trajectory", "write_solution",
 ]

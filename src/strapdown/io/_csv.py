@@ -17,7 +17,7 @@ import math
 import os
 import secrets
 from collections.abc import Iterable, Sequence
-from contextlib import suppress
+from contextlib import contextmanager, suppress
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +26,7 @@ import pandas as pd
 from strapdown.errors import InputError
 
 __all__ = ["CsvTable", "read_csv_columns", "check_increasing", "write_csv_atomic",
-           "suggest_name"]
+           "atomic_text", "suggest_name"]
 
 _BOM = b"\xef\xbb\xbf"
 _SPECIAL_FIRST = np.array([ord("#"), ord(" "), ord("\t"), ord("\r"), ord("\n"), ord("\f"),
@@ -548,6 +548,32 @@ def _column_format(values: np.ndarray, float_format: str | None) -> tuple[str, l
         return "%s", values.tolist()
     return "%s", [_csv_quote("" if v is None or (isinstance(v, float) and math.isnan(v))
                              else str(v)) for v in values.tolist()]
+
+
+@contextmanager
+def atomic_text(path: str | os.PathLike, encoding: str = "utf-8"):
+    """Open a text file for writing that appears under ``path`` only when complete.
+
+    The data go to a temporary file in the same folder, flushed and synced, then
+    :func:`os.replace` moves it over ``path``; on any error it is removed and
+    nothing is left. A missing folder is an :class:`InputError` naming the file.
+    """
+    name = os.fspath(path)
+    target = Path(name)
+    directory = target.parent if str(target.parent) else Path(".")
+    if not directory.is_dir():
+        raise InputError(f"cannot write: directory '{directory}' does not exist", file=name)
+    tmp = directory / f".{target.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp"
+    try:
+        with open(tmp, "x", encoding=encoding, newline="\n") as fh:
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        with suppress(OSError):
+            os.unlink(tmp)
+        raise
 
 
 def write_csv_atomic(df: pd.DataFrame, path: str | os.PathLike,

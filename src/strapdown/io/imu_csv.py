@@ -160,7 +160,12 @@ class ImuData:
 
     @classmethod
     def from_frame(cls, df: pd.DataFrame, source: str | None = None) -> ImuData:
-        """Build from a DataFrame indexed by ``t`` with rate or increment columns (FRD)."""
+        """Build from a DataFrame indexed by ``t`` with rate or increment columns (FRD);
+        pyins increment frames (``theta_x.., dv_x..``) go through
+        :func:`strapdown.io.pyins_frames.imu_from_pyins`."""
+        if {"theta_x", "theta_y", "theta_z"} <= set(df.columns):
+            from strapdown.io.pyins_frames import imu_from_pyins
+            return imu_from_pyins(df)
         for kind, cols in _COLUMNS.items():
             if all(c in df.columns for c in cols):
                 t = df["t"].to_numpy() if "t" in df.columns else df.index.to_numpy()
@@ -300,8 +305,8 @@ def _check_units(table: CsvTable, kind: str, t: np.ndarray, data: dict[str, np.n
             r = _first_over(data[c], MAX_RATE)
             if r is not None:
                 raise table.error(f"{c} = {_fmt(data[c][r])} rad/s: |ω| > {MAX_RATE:g} rad/s "
-                                  "looks like deg/s; expected rad/s (declare the unit with --gyro-unit deg/s)",
-                                  row=r, column=c)
+                                  "looks like deg/s; expected rad/s (declare the unit with "
+                                  "--gyro-unit deg/s)", row=r, column=c)
         f = np.sqrt(data[cols[3]] ** 2 + data[cols[4]] ** 2 + data[cols[5]] ** 2)
         med = float(np.median(f))
         if med < MIN_MEDIAN_ACCEL:

@@ -43,10 +43,9 @@ import pandas as pd
 from strapdown.errors import InputError, OptionError
 from strapdown.io.detect import describe_binary, first_fields, sniff
 from strapdown.io.imu_csv import INCREMENT_COLUMNS, RATE_COLUMNS, ImuData, read_imu
-from strapdown.io.units import parse_unit
 
-__all__ = ["ImuOptions", "load_imu", "load_gnss", "load_trajectory", "parse_columns",
-           "data_kind"]
+__all__ = ["GNSS_FORMATS", "ImuOptions", "load_imu", "load_gnss", "load_trajectory",
+           "parse_columns", "data_kind"]
 
 _GNSS_TEXT = {"rtklib-pos", "nmea"}
 
@@ -137,10 +136,6 @@ def _tag_of(path: str, opts: ImuOptions) -> str | None:
     return cand if os.path.isfile(cand) else None
 
 
-def _scaled(imu: ImuData, gyro: float, accel: float) -> ImuData:
-    return replace(imu, gyro=imu.gyro * gyro, accel=imu.accel * accel)
-
-
 def _read_rtklib_log(path: str, tag: str, opts: ImuOptions) -> ImuData:
     from strapdown.io.rtklib_imu import read_rtklib_imu
     if opts.columns is None:
@@ -157,10 +152,8 @@ def _read_rtklib_log(path: str, tag: str, opts: ImuOptions) -> ImuData:
         raise OptionError(f"the units of the raw log {path} are not in the file: declare "
                           f"{' and '.join(missing)} (e.g. --gyro-unit deg/s --accel-unit g)",
                           missing[0])
-    imu = read_rtklib_imu(path, tag, columns=tuple(names), accel_unit="m/s^2",
-                          gyro_unit="rad/s", imu_axes=opts.axes or "FRD")
-    return _scaled(imu, parse_unit(opts.gyro_unit, "gyro", "rates"),
-                   parse_unit(opts.accel_unit, "accel", "rates"))
+    return read_rtklib_imu(path, tag, columns=tuple(names), accel_unit=opts.accel_unit,
+                           gyro_unit=opts.gyro_unit, imu_axes=opts.axes or "FRD")
 
 
 def _read_headerless_imu(path: str, opts: ImuOptions) -> ImuData:
@@ -308,16 +301,28 @@ def load_imu(path: str | os.PathLike, opts: ImuOptions | None = None) -> ImuData
     return imu
 
 
-def load_gnss(path: str | os.PathLike, *, topic: str | None = None,
+#: Values of ``load_gnss(fmt=...)`` (``--gnss-format``) and the formats they force.
+GNSS_FORMATS = {"auto": None, "csv": "csv", "pos": "rtklib-pos", "nmea": "nmea", "ubx": "ubx",
+                "kf-gins": "headerless", "rosbag": "rosbag", "navego": "mat"}
+
+
+def load_gnss(path: str | os.PathLike, *, fmt: str | None = None, topic: str | None = None,
               date: str | None = None) -> pd.DataFrame:
     """Read GNSS fixes of any supported format (module table) into the fix frame of
     :mod:`strapdown.io.gnss_csv` (index ``t``; ``attrs["time_origin"]`` when known).
 
+    ``fmt``: a key of :data:`GNSS_FORMATS` to override the detection -- ``"nmea"``
+    reads the NMEA sentences of a UBX stream instead of its NAV-PVT messages.
     ``topic``: ROS topic of the NavSatFix messages; ``date``: ``YYYY-MM-DD`` of an NMEA
     log without RMC sentences.
     """
     name = os.fspath(path)
-    fmt = sniff(name)
+    if fmt not in (None, "auto") and fmt not in GNSS_FORMATS:
+        raise OptionError(f"'{fmt}': expected one of {', '.join(GNSS_FORMATS)}",
+                          "--gnss-format")
+    fmt = GNSS_FORMATS.get(fmt or "auto") or sniff(name)
+    if fmt == "rosbag":
+        fmt = "rosbag1" if sniff(name) == "rosbag1" else "rosbag2"
     if fmt in ("csv", "parquet"):
         from strapdown.io.gnss_csv import read_gnss
         return read_gnss(name)

@@ -112,7 +112,6 @@ WALK_COLUMNS = ("accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z", "
 WALK_AXES = "LBU"
 _TAG_HEADER = 64
 _TAG_MAGIC = b"TIMETAG RTKLIB"
-_UNITS = {"g": G0, "m/s^2": 1.0, "m/s2": 1.0, "deg/s": np.pi / 180.0, "rad/s": 1.0}
 
 
 class ImuLogWarning(UserWarning):
@@ -278,7 +277,8 @@ def read_rtklib_imu_log(path: str | os.PathLike, tag: str | os.PathLike | None =
         Meaning of the fields, in order: ``accel_x..z``, ``gyro_x..z`` and
         ``counter`` must all appear (other names are read and ignored).
     accel_unit, gyro_unit
-        ``"g"`` or ``"m/s^2"``; ``"deg/s"`` or ``"rad/s"``.
+        Unit declarations of :func:`strapdown.io.units.parse_unit` (``"g"``,
+        ``"m/s^2"``, ``"0.061 mg"``; ``"deg/s"``, ``"rad/s"``, ``"1/131 deg/s"``).
     imu_axes
         Sensor axis code (:mod:`strapdown.io.axes`); the result is FRD.
     time_origin
@@ -304,8 +304,9 @@ def read_rtklib_imu_log(path: str | os.PathLike, tag: str | os.PathLike | None =
     """
     if time_origin not in TIME_ORIGINS:
         raise ValueError(f"time_origin must be one of {', '.join(TIME_ORIGINS)}")
-    if accel_unit not in ("g", "m/s^2", "m/s2") or gyro_unit not in ("deg/s", "rad/s"):
-        raise ValueError("accel_unit must be 'g' or 'm/s^2', gyro_unit 'deg/s' or 'rad/s'")
+    from strapdown.io.units import parse_unit
+    accel_scale = parse_unit(accel_unit, "accel", "rates")
+    gyro_scale = parse_unit(gyro_unit, "gyro", "rates")
     need = ("accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z", "counter")
     missing = [c for c in need if c not in columns]
     if missing:
@@ -411,13 +412,13 @@ def read_rtklib_imu_log(path: str | os.PathLike, tag: str | os.PathLike | None =
     gi = np.flatnonzero(step > gap_factor * med)
     gaps = np.column_stack((t[gi], t[gi + 1])) if gi.size else np.empty((0, 2))
     mat = mat_from_axes(code)
-    acc = np.column_stack([vals[f"accel_{a}"] for a in "xyz"])[keep] * _UNITS[accel_unit]
-    gyr = np.column_stack([vals[f"gyro_{a}"] for a in "xyz"])[keep] * _UNITS[gyro_unit]
-    if gyro_unit == "rad/s" and np.abs(gyr).max() > 50.0:
+    acc = np.column_stack([vals[f"accel_{a}"] for a in "xyz"])[keep] * accel_scale
+    gyr = np.column_stack([vals[f"gyro_{a}"] for a in "xyz"])[keep] * gyro_scale
+    if np.abs(gyr).max() > 50.0:
         r = int(np.argmax(np.abs(gyr).max(axis=1) > 50.0))
         raise InputError(f"gyro {np.abs(gyr[r]).max():.4g} rad/s > 50 rad/s looks like "
-                         "deg/s; use gyro_unit='deg/s'", file=name, row=int(lines[keep][r]),
-                         column="gyro_x")
+                         "deg/s; declare the unit (--gyro-unit deg/s)", file=name,
+                         row=int(lines[keep][r]), column="gyro_x")
     imu = ImuData(t=t, kind="rates", gyro=gyr @ mat.T, accel=acc @ mat.T, source=name,
                   gaps=gaps, imu_axes=code)
     clock = {"offset_s": a0 - tt.start_fraction, "rate_ppm": (b1 - 1.0) * 1e6,

@@ -45,22 +45,20 @@ time inside it converts to the first second of the next day's UTC minus one
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numpy.typing import ArrayLike
 
 __all__ = [
     "GPS_EPOCH_UNIX",
-    "WEEK_SECONDS",
-    "TIME_ORIGINS",
     "LEAP_SECONDS",
-    "gps_minus_utc",
-    "utc_to_gps",
-    "gps_to_utc",
-    "week_sow",
-    "from_week_sow",
+    "TIME_ORIGINS",
+    "WEEK_SECONDS",
     "convert_origin",
+    "from_week_sow",
+    "gps_minus_utc",
+    "gps_to_utc",
+    "utc_to_gps",
+    "week_sow",
 ]
 
 #: Accepted values of ``time_origin``.
@@ -277,7 +275,3 @@ def convert_origin(t: ArrayLike, from_origin: str, to_origin: str, *,
     out = arr + off if off else arr.copy()
     return _out(out, out.ndim == 0)
 
-
-def _week_of(t_unix_gps: float) -> int:
-    """GPS week of one unix GPS-scale time (helper for the readers)."""
-    return int(math.floor((float(t_unix_gps) - GPS_EPOCH_UNIX) / WEEK_SECONDS))

@@ -56,7 +56,7 @@ _TABLES = {
     ("accel", "rates"): ACCEL_UNITS, ("accel", "increments"): VELOCITY_UNITS,
     ("time", None): TIME_UNITS,
 }
-_SPELLINGS = {"°": "deg", "µ": "u", "μ": "u", "²": "^2", " ": "", "sec": "s",
+_SPELLINGS = {"°": "deg", "µ": "u", "μ": "u", "²": "^2", " ": "", "/sec": "/s",
               "degrees": "deg", "degree": "deg", "radians": "rad", "radian": "rad"}
 _FACTOR = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"
                      r"(?:\s*/\s*((?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?))?\s*(?:\*\s*)?")

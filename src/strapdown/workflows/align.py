@@ -1,6 +1,6 @@
 """``strapdown align``: initial alignment of a stationary IMU record.
 
-Reads an IMU file (generic CSV, :func:`strapdown.io.read_imu`, or a PSINS
+Reads an IMU file (any format of :func:`strapdown.io.load.load_imu`, or a PSINS
 ``.imu`` text log, :func:`strapdown.io.lasergyro.read_psins_imu`), runs the
 analytic alignment (thesis eq. 2.32-2.37, :mod:`strapdown.alignment.analytic`),
 the Kalman-filter fine alignment or its two-position variant
@@ -109,15 +109,15 @@ def load_align_imu(path: str | Path, imu_axes: str | None = None):
     Returns ``(ImuData, header or None)``; PSINS logs default to their
     documented ``RFU`` mounting, CSV files to ``FRD``.
     """
-    from ..io.imu_csv import read_imu
     from ..io.lasergyro import read_psins_imu
+    from ..io.load import ImuOptions, load_imu
 
     p = Path(path)
     if not p.is_file():
         raise InputError("file not found", file=str(p))
     if _is_psins(p):
         return read_psins_imu(p, imu_axes or "RFU")
-    return read_imu(p, imu_axes=imu_axes or "FRD"), None
+    return load_imu(p, ImuOptions(axes=imu_axes)), None
 
 
 def running_heading(t: np.ndarray, dtheta: np.ndarray, dv: np.ndarray, lat: float,

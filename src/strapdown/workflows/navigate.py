@@ -55,7 +55,6 @@ def read_imu_calibrated(imu_path: str | Path, imu_axes: str = "FRD",
     (:meth:`ImuCalibration.correct_rates` / ``correct_increments``, block axes after the
     axes conversion, before the mounting). ``options`` (the ``--imu-*`` declarations)
     take precedence over ``imu_axes``."""
-    from ..calibration.model import load_calibration
     from ..calibration.session import IMUCAL_COLUMNS, read_calibration_imu
     opts = options or ImuOptions(axes=imu_axes)
     if sniff(imu_path) == "csv" and opts.columns is None and \
@@ -437,8 +436,8 @@ _GNSS_USED = _GNSS_VALUES + ("stale", "t_received")
 
 
 def prepare_gnss(path: str | Path, t0: float, t1: float, table: Mapping[str, Any], *,
-                 time_origin: str | None = None, gps_week: int | None = None
-                 ) -> tuple[pd.DataFrame, dict[str, Any]]:
+                 time_origin: str | None = None, gps_week: int | None = None,
+                 fmt: str | None = None) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Read and check GNSS fixes for :func:`integrate`.
 
     Any format of :func:`strapdown.io.load.load_gnss`; its readers check order,
@@ -451,7 +450,7 @@ def prepare_gnss(path: str | Path, t0: float, t1: float, table: Mapping[str, Any
     """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", StaleEpochWarning)
-        gnss = load_gnss(path)
+        gnss = load_gnss(path, fmt=fmt)
     gnss, converted = _on_imu_time_scale(gnss, time_origin, gps_week)
     for c in [c for c in gnss.columns if c not in _GNSS_USED]:
         del gnss[c]
@@ -471,6 +470,23 @@ def prepare_gnss(path: str | Path, t0: float, t1: float, table: Mapping[str, Any
                             "time_scale": converted}
     gnss = gnss[~outside]
     info["stale"] = int(gnss["stale"].sum())
+    for group in (SIGMA_COLUMNS, VELOCITY_COLUMNS + SIGMA_VELOCITY_COLUMNS):
+        present = [c for c in group if c in gnss.columns]
+        if present and gnss[present].isna().all(axis=None):
+            gnss = gnss.drop(columns=present)       # e.g. NavSatFix without covariance
+    if all(c in gnss.columns for c in VELOCITY_COLUMNS) and \
+            gnss[list(VELOCITY_COLUMNS)].isna().any(axis=None):
+        gnss = gnss.drop(columns=[c for c in VELOCITY_COLUMNS + SIGMA_VELOCITY_COLUMNS
+                                  if c in gnss.columns])    # velocity not at every fix
+        info["velocity_incomplete"] = True
+    if all(c in gnss.columns for c in SIGMA_COLUMNS) and \
+            gnss[list(SIGMA_COLUMNS)].isna().any(axis=None):
+        sh, sv = table.get("gnss_sigma_horizontal"), table.get("gnss_sigma_vertical")
+        if sh is None or sv is None:
+            raise InputError("some GNSS fixes have no sigma (NaN); set gnss_sigma_horizontal "
+                             "and gnss_sigma_vertical in the [integration] table for them",
+                             file=str(path), column="sigma_n")
+        gnss = gnss.fillna({"sigma_n": sh, "sigma_e": sh, "sigma_d": sv})
     if not all(c in gnss.columns for c in SIGMA_COLUMNS):
         sh, sv = table.get("gnss_sigma_horizontal"), table.get("gnss_sigma_vertical")
         if sh is None or sv is None:
@@ -671,7 +687,8 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
                        time_offset: str | float | None = None,
                        imu_options: ImuOptions | None = None,
                        baro_path: str | Path | None = None,
-                       report: str | Path | None = None) -> dict[str, Any]:
+                       report: str | Path | None = None,
+                       gnss_format: str | None = None) -> dict[str, Any]:
     """INS/GNSS navigation: read the inputs, run :func:`integrate`, write the outputs.
 
     ``init``: the ``--init`` text; None, ``auto`` or a partial line (empty
@@ -700,9 +717,10 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
     left. ``report``: a folder for the HTML report
     (:func:`strapdown.report.navigation_report.navigation_report`).
 
-    ``imu_options``: declarations for the IMU file (:class:`ImuOptions`: format
-    options, units, mounting). ``baro_path``: barometric heights
-    (:func:`strapdown.io.baro_csv.read_baro`; ``sigma_alt`` default
+    ``gnss_format``: overrides the detection of the GNSS file's format
+    (:data:`strapdown.io.load.GNSS_FORMATS`). ``imu_options``: declarations for the
+    IMU file (:class:`ImuOptions`: format options, units, mounting). ``baro_path``:
+    barometric heights (:func:`strapdown.io.baro_csv.read_baro`; ``sigma_alt`` default
     :data:`BARO_SIGMA`).
 
     ``odometer_path``: odometer CSV (:func:`strapdown.io.read_odometer`).
@@ -719,7 +737,8 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
     imu = read_imu_calibrated(imu_path, imu_axes, calibration, imu_options)
     t, dth, dv = imu_increments(imu)
     gnss, ginfo = prepare_gnss(gnss_path, float(t[0]), float(t[-1]), integration,
-                               time_origin=imu.time_origin, gps_week=imu.gps_week)
+                               time_origin=imu.time_origin, gps_week=imu.gps_week,
+                               fmt=gnss_format)
     cfg, sensor_info = data_integration_config(
         t, dth, dv, gnss, integration, overrides, source=source,
         coning_samples=overrides.get("coning_samples") or navigator.get("coning_samples"))

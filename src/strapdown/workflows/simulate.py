@@ -19,7 +19,13 @@ independent child streams in a fixed order (IMU errors, then each aiding
 sensor), so enabling one sensor does not change the others' draws, and the
 same file and seed give bit-identical outputs. ``scenario.json`` records the
 fully resolved parameters (SI units), the seed, the package version and the
-SHA-256 of every file written.
+SHA-256 of every file written. Next to the files, ``navigate.toml`` and the
+exact ``strapdown navigate`` command that matches the scenario
+(:mod:`strapdown.workflows.simulate_next`, ``record["next"]``).
+
+A gnss-ins-sim motion definition (CSV, :mod:`strapdown.io.gnss_ins_sim`) is
+accepted in place of a scenario file (:func:`load_scenario` detects it by
+content): its initial state and commands become the ``[trajectory]`` table.
 """
 from __future__ import annotations
 
@@ -124,7 +130,11 @@ def read_scenario_doc(path: str | Path) -> dict[str, Any]:
 
 
 def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario TOML file."""
+    """Read and validate a scenario TOML file, or a gnss-ins-sim motion definition CSV."""
+    from ..io.detect import sniff
+    if sniff(path) == "motion-def":
+        from ..io.gnss_ins_sim import read_motion_def
+        return Scenario(read_motion_def(path), str(path))
     return Scenario(read_scenario_doc(path), str(path))
 
 
@@ -174,6 +184,11 @@ def run_simulate(scenario: Scenario, out: str | Path) -> dict[str, Any]:
     record["files"] = {k: {"path": p.name, "sha256": _sha256(p)} for k, p in files.items()}
     record["samples"] = int(len(t))
     (out / "scenario.json").write_text(json.dumps(record, indent=1, default=_json_default))
+    if scenario.source is not None and Path(scenario.source).suffix.lower() == ".toml":
+        # after scenario.json: its content depends on the scenario only, not on the folder
+        from .simulate_next import write_navigate_step
+        record["next"] = write_navigate_step(record, out, scenario.source, scenario.aiding,
+                                             truth)
     return record
 
 

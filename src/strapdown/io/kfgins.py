@@ -1,0 +1,775 @@
+"""KF-GINS text files and configuration (i2Nav group, Wuhan University).
+
+KF-GINS (https://github.com/i2Nav-WHU/KF-GINS, README section 2.2 "Data
+format", ``dataset/kf-gins.yaml`` and the loaders in ``src/fileio``) is an
+EKF GNSS/INS loosely coupled integration; the data sets of
+``awesome-gins-datasets`` use the same files. Frames (README 2.1): IMU axes
+forward-right-down (``FRD``, our body frame), navigation frame north-east-down,
+Euler angles roll, pitch, yaw with the z-y-x rotation order (ours:
+``mat_nb = Rz(heading) Ry(pitch) Rx(roll)``, the yaw is our heading).
+
+All files are text without a header, one record per line, fields separated by
+any run of blanks, tabs or commas (KF-GINS splits on ``", \\t"`` and skips
+empty fields). This reader also skips blank lines and lines starting with
+``#`` or ``%`` (KF-GINS itself would not).
+
+IMU file (:func:`read_kfgins_imu`)
+    ====  ======================================  =====
+    col   content                                 unit
+    ====  ======================================  =====
+    1     GPS seconds of week                     s
+    2-4   angle increments x, y, z (FRD)          rad
+    5-7   velocity increments x, y, z (FRD)       m/s
+    8     optional: odometer speed (some data     m/s
+          sets; ``imudatalen: 8``), not read
+    ====  ======================================  =====
+
+    Each increment covers the interval ending at its time tag, as in
+    :class:`~strapdown.io.imu_csv.ImuData` (row 0 unused: KF-GINS uses the first
+    record at ``starttime`` only as the previous epoch).
+GNSS file (:func:`read_kfgins_gnss`)
+    7 fields: SOW [s], latitude, longitude [deg], ellipsoidal height [m], σ
+    north, east, down [m]. The loader also reads 13 fields: after the height the
+    velocity north, east, down [m/s], then the 3 position σ and 3 velocity σ
+    [m/s] (``gnssfileloader.h``: any other count than 7 takes the position σ from
+    fields 8-10); 10 fields (velocity, no velocity σ) are accepted by the same
+    rule.
+Navigation result / ground truth (:func:`read_kfgins_nav`, :func:`write_kfgins_nav`)
+    11 fields: GPS week (KF-GINS writes 0), SOW [s], latitude, longitude [deg],
+    ellipsoidal height [m], velocity north, east, down [m/s], roll, pitch, yaw
+    [deg]. KF-GINS prints ``%-15.9lf``; :func:`write_kfgins_nav` prints 9
+    decimals (11 for latitude and longitude, 1e-11 deg ~ 1 µm).
+Configuration (:func:`translate_kfgins_yaml`)
+    ``kf-gins.yaml`` -> our navigate TOML ``[integration]`` table, ``--init``
+    line, data paths and processing interval; see the function for the key
+    mapping and the unit conversions (``kf_gins.cpp`` ``loadConfig``).
+
+Time: every time is GPS seconds of week (``time_origin = "week"``); the week
+number is not in the IMU and GNSS files (``gps_week`` None).
+
+Errors: every problem is an :class:`~strapdown.errors.InputError` on one line
+naming the file, the 1-based line in the file and the column: a binary file,
+a wrong number of fields, a field that is not a finite number, a time that does
+not strictly increase, a latitude outside ±90°, a σ <= 0, a time gap or an
+increment too large for its interval (IMU).
+"""
+from __future__ import annotations
+
+import io
+import math
+import os
+import warnings
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from strapdown.errors import InputError
+from strapdown.io._csv import atomic_text
+from strapdown.io.axes import mat_from_axes, normalize_axes
+from strapdown.io.gnss_csv import StaleEpochWarning, find_stale
+from strapdown.io.imu_csv import GAP_FACTOR, MAX_ACCEL, MAX_RATE, ImuData
+from strapdown.io.trajectory_csv import QUAT_COLUMNS, STATE_COLUMNS
+from strapdown.rotation import quat_from_rph
+
+__all__ = [
+    "GNSS_FIELDS",
+    "IMU_FIELDS",
+    "NAV_FIELDS",
+    "SECONDS_PER_WEEK",
+    "read_kfgins_gnss",
+    "read_kfgins_imu",
+    "read_kfgins_nav",
+    "translate_kfgins_yaml",
+    "write_kfgins_nav",
+]
+
+#: Names used in messages for the fields of an IMU record.
+IMU_FIELDS: tuple[str, ...] = ("sow", "dtheta_x", "dtheta_y", "dtheta_z", "dv_x", "dv_y",
+                               "dv_z", "odometer")
+#: Names of the fields of a 13-field GNSS record (7-field: sow, lat, lon, alt, sigma_*).
+GNSS_FIELDS: tuple[str, ...] = ("sow", "lat", "lon", "alt", "VN", "VE", "VD", "sigma_n",
+                                "sigma_e", "sigma_d", "sigma_vn", "sigma_ve", "sigma_vd")
+#: Names of the fields of a navigation-result record.
+NAV_FIELDS: tuple[str, ...] = ("week", "sow", "lat", "lon", "alt", "VN", "VE", "VD", "roll",
+                               "pitch", "yaw")
+SECONDS_PER_WEEK = 604800.0
+
+_GNSS7 = ("sow", "lat", "lon", "alt", "sigma_n", "sigma_e", "sigma_d")
+_SEPARATORS = np.array([ord(" "), ord("\t"), ord(","), ord("\r"), ord("\f"), ord("\v")],
+                       dtype=np.uint8)
+#: Byte classes: 0 part of a field, 1 separator (blank, tab, comma, CR, FF, VT), 2 newline,
+#: 3 control byte of a binary file.
+_BYTE_KIND = np.zeros(256, dtype=np.uint8)
+_BYTE_KIND[:32] = 3
+_BYTE_KIND[127] = 3
+_BYTE_KIND[_SEPARATORS] = 1
+_BYTE_KIND[10] = 2
+_TO_SPACE = bytes.maketrans(b",\t\r\f\v", b"     ")
+
+
+# ---------------------------------------------------------------------- text tables
+def _read_bytes(path: str | os.PathLike) -> bytes:
+    name = os.fspath(path)
+    try:
+        return Path(path).read_bytes()
+    except FileNotFoundError:
+        raise InputError("file not found", file=name) from None
+    except IsADirectoryError:
+        raise InputError("is a directory; expected a KF-GINS text file", file=name) from None
+    except OSError as exc:
+        raise InputError(f"cannot read file: {exc.strerror or exc}", file=name) from None
+
+
+def _read_table(path: str | os.PathLike, counts_allowed: Sequence[int],
+                names: Sequence[str] | Mapping[int, Sequence[str]],
+                what: str) -> tuple[np.ndarray, np.ndarray]:
+    """Parse a header-less KF-GINS text table.
+
+    Returns ``(values, lines)``: ``values`` (n, k) float64 with k the field count
+    of the file (one of ``counts_allowed``), ``lines`` the 1-based line number
+    of each record. Vectorized: fields are counted on the byte array, numbers
+    parsed by the pandas C parser.
+    """
+    name = os.fspath(path)
+    buf = _read_bytes(path)
+    if buf.startswith(b"\xef\xbb\xbf"):
+        buf = b"   " + buf[3:]
+    arr = np.frombuffer(buf, dtype=np.uint8)
+    kind = _BYTE_KIND[arr]                     # 0 token, 1 separator, 2 newline, 3 control
+    if arr.size and kind.max() == 3:
+        k = int(np.argmax(kind == 3))
+        line = buf.count(b"\n", 0, k) + 1
+        raise InputError(f"binary data (byte 0x{int(arr[k]):02x} at offset {k}); expected a "
+                         f"KF-GINS text file ({what}); KF-GINS binary files are not read",
+                         file=name, row=line)
+    nl = np.flatnonzero(kind == 2)
+    n_lines = nl.size + (1 if arr.size and arr[-1] != 10 else 0)
+    tok = kind == 0
+    start = tok.copy()
+    start[1:] &= ~tok[:-1]
+    pos = np.flatnonzero(start)
+    tok_line = np.searchsorted(nl, pos)         # 0-based line of every field
+    counts = np.bincount(tok_line, minlength=n_lines) if n_lines else np.zeros(0, np.int64)
+    first = np.ones(pos.size, dtype=bool)
+    first[1:] = tok_line[1:] != tok_line[:-1]
+    comment = np.zeros(n_lines, dtype=bool)
+    comment[tok_line[first]] = np.isin(arr[pos[first]], [ord("#"), ord("%")])
+    data_lines = np.flatnonzero((counts > 0) & ~comment)
+    expected = "/".join(map(str, counts_allowed))
+    if data_lines.size == 0:
+        raise InputError(f"no data records; expected lines of {expected} numbers ({what})",
+                         file=name)
+    c = counts[data_lines]
+    k = int(c[0]) if int(c[0]) in counts_allowed else int(counts_allowed[0])
+    if isinstance(names, Mapping):
+        names = names[k]
+    bad = np.flatnonzero(c != k)
+    if bad.size:
+        r = int(bad[0])
+        n = int(c[r])
+        line = int(data_lines[r]) + 1
+        ref = "" if r == 0 else f" as on line {int(data_lines[0]) + 1}"
+        if n < k:
+            raise InputError(f"wrong number of fields: found {n}, expected {k}{ref} ({what}); "
+                             f"the record ends before field {n + 1} ({names[n]}) (truncated "
+                             "line?)", file=name, row=line, column=names[n])
+        raise InputError(f"wrong number of fields: found {n}, expected {expected} ({what})",
+                         file=name, row=line)
+    if comment.any():                      # blank out comment lines (pandas skips them)
+        work = bytearray(buf)
+        line_start = np.concatenate(([0], nl + 1))
+        for j in np.flatnonzero(comment):   # comment lines only
+            a, b = int(line_start[j]), int(nl[j]) if j < nl.size else len(buf)
+            work[a:b] = b" " * (b - a)
+        text = bytes(work)
+    else:
+        text = buf
+    text = text.translate(_TO_SPACE)
+    frame = pd.read_csv(io.BytesIO(text), sep=r"\s+", header=None,
+                        skip_blank_lines=True, engine="c", low_memory=False)
+    if frame.shape != (data_lines.size, k):                     # pragma: no cover
+        raise InputError(f"cannot parse: found {frame.shape[0]} records x {frame.shape[1]} "
+                         f"fields for {data_lines.size} data lines of {k} fields", file=name)
+    values = np.empty((data_lines.size, k), dtype=np.float64)
+    worst: tuple[int, int] | None = None
+    for j in range(k):
+        col = frame[j]
+        if col.dtype.kind in "fiu":
+            v = col.to_numpy(dtype=np.float64)
+        else:
+            v = pd.to_numeric(col, errors="coerce").to_numpy(dtype=np.float64, na_value=np.nan)
+        values[:, j] = v
+        badj = ~np.isfinite(v)
+        if badj.any():
+            r = int(np.argmax(badj))
+            if worst is None or (r, j) < worst:
+                worst = (r, j)
+    if worst is not None:
+        r, j = worst
+        raw = str(frame.iat[r, j])
+        try:
+            float(raw)
+            problem = f"'{raw}' is not finite"
+        except ValueError:
+            problem = f"not a number: '{raw[:40]}'"
+        raise InputError(f"{problem}; expected a number (field {j + 1} of {k})", file=name,
+                         row=int(data_lines[r]) + 1, column=names[j])
+    return values, data_lines + 1
+
+
+def _check_increasing(t: np.ndarray, lines: np.ndarray, name: str, column: str = "sow") -> None:
+    bad = np.flatnonzero(~(np.diff(t) > 0.0))
+    if bad.size:
+        k = int(bad[0])
+        kind = "duplicated" if t[k + 1] == t[k] else "decreasing"
+        raise InputError(f"{kind} time {float(t[k + 1])!r} s after {float(t[k])!r} s on line "
+                         f"{int(lines[k])}; the time must strictly increase", file=name,
+                         row=int(lines[k + 1]), column=column)
+
+
+def _check_range(values: np.ndarray, bad: np.ndarray, lines: np.ndarray, name: str,
+                 column: str, message: str) -> None:
+    idx = np.flatnonzero(bad)
+    if idx.size:
+        r = int(idx[0])
+        raise InputError(message.format(value=repr(float(values[r]))), file=name,
+                         row=int(lines[r]), column=column)
+
+
+# ---------------------------------------------------------------------- IMU
+def read_kfgins_imu(path: str | os.PathLike, *, imu_axes: str = "FRD",
+                    allow_gaps: bool = False, check_units: bool = True) -> ImuData:
+    """Read a KF-GINS IMU text file (increments, GPS seconds of week).
+
+    Parameters
+    ----------
+    path
+        Text file of 7 (or more) fields per line: SOW [s], angle increments
+        x, y, z [rad], velocity increments x, y, z [m/s] (see the module notes;
+        fields after the seventh, e.g. an odometer speed, are not read).
+    imu_axes
+        Axes of the file; KF-GINS uses ``FRD`` (README 2.1). Others are
+        rotated to FRD with :func:`strapdown.io.axes.mat_from_axes`.
+    allow_gaps
+        Accept intervals longer than 1.5 times the median and list them in
+        :attr:`ImuData.gaps` instead of raising.
+    check_units
+        Reject an angle increment above 50 rad/s or a velocity increment
+        above 2000 m/s² over its interval (rates or degrees in the file?).
+
+    Returns
+    -------
+    ImuData
+        ``kind="increments"``, FRD, ``t`` in GPS seconds of week (and
+        ``time_origin="week"`` when :class:`ImuData` has that field).
+
+    Raises
+    ------
+    InputError
+        Binary file, fewer than 7 fields or a varying field count, a
+        non-number, non-increasing time, a gap, implausible increments, fewer
+        than 2 records; naming file, line and field.
+    """
+    name = os.fspath(path)
+    code = normalize_axes(imu_axes)
+    values, lines = _read_table(path, tuple(range(7, 40)), IMU_FIELDS + tuple(
+        f"field{j}" for j in range(9, 41)), "IMU: SOW, 3 angle increments [rad], 3 velocity "
+        "increments [m/s]")
+    if values.shape[0] < 2:
+        raise InputError("fewer than 2 IMU records; an IMU file needs at least 2", file=name,
+                         row=int(lines[-1]))
+    t = np.ascontiguousarray(values[:, 0])
+    _check_increasing(t, lines, name)
+    dt = np.diff(t)
+    med = float(np.median(dt))
+    gap_idx = np.flatnonzero(dt > GAP_FACTOR * med)
+    if gap_idx.size and not allow_gaps:
+        k = int(gap_idx[0])
+        raise InputError(f"time gap: {dt[k]:.6g} s after line {int(lines[k])} = "
+                         f"{dt[k] / med:.3g} x the median interval {med:.6g} s "
+                         f"({gap_idx.size} gap{'s' if gap_idx.size > 1 else ''}); allow gaps "
+                         "with allow_gaps=True", file=name, row=int(lines[k + 1]), column="sow")
+    if check_units:
+        for j, limit, unit, rate_unit in ((1, MAX_RATE, "rad", "rad/s"),
+                                          (2, MAX_RATE, "rad", "rad/s"),
+                                          (3, MAX_RATE, "rad", "rad/s"),
+                                          (4, MAX_ACCEL, "m/s", "m/s²"),
+                                          (5, MAX_ACCEL, "m/s", "m/s²"),
+                                          (6, MAX_ACCEL, "m/s", "m/s²")):
+            rate = np.abs(values[1:, j]) / dt
+            over = np.flatnonzero(rate > limit)
+            if over.size:
+                r = int(over[0])
+                raise InputError(
+                    f"{IMU_FIELDS[j]} = {float(values[r + 1, j])!r} {unit} over {dt[r]:.6g} s is "
+                    f"{rate[r]:.4g} {rate_unit} > {limit:g} {rate_unit}: too large for an "
+                    f"increment (rates, or degrees, instead of increments in {unit}?)",
+                    file=name, row=int(lines[r + 1]), column=IMU_FIELDS[j])
+    gyro = values[:, 1:4]
+    accel = values[:, 4:7]
+    if code != "FRD":
+        mat_bs = mat_from_axes(code)
+        gyro = gyro @ mat_bs.T
+        accel = accel @ mat_bs.T
+    gaps = (np.column_stack((t[gap_idx], t[gap_idx + 1])) if gap_idx.size
+            else np.empty((0, 2)))
+    kwargs: dict[str, Any] = {}
+    if "time_origin" in ImuData.__dataclass_fields__:
+        kwargs["time_origin"] = "week"
+    return ImuData(t=t, kind="increments", gyro=gyro, accel=accel, source=name, gaps=gaps,
+                   imu_axes=code, **kwargs)
+
+
+# ---------------------------------------------------------------------- GNSS
+def read_kfgins_gnss(path: str | os.PathLike) -> pd.DataFrame:
+    """Read a KF-GINS GNSS position file into the GNSS fix frame.
+
+    Parameters
+    ----------
+    path
+        Text file of 7 fields (SOW [s], lat, lon [deg], height [m], σ N, E, D
+        [m]), 10 fields (SOW, lat, lon, h, VN, VE, VD [m/s], σ N, E, D) or 13
+        fields (10 + velocity σ N, E, D [m/s]); see the module notes.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index ``t`` = SOW [s]; ``lat, lon, alt, sigma_n, sigma_e, sigma_d`` [+
+        ``VN, VE, VD`` [+ ``sigma_vn, sigma_ve, sigma_vd``]] and ``stale`` (an
+        epoch repeating the previous one exactly, as
+        :func:`strapdown.io.gnss_csv.read_gnss`). ``attrs``: ``source``,
+        ``time_origin="week"``, ``gps_week=None``, ``n_stale``, ``stale_lines``.
+
+    Raises
+    ------
+    InputError
+        Binary file, a field count other than 7, 10 or 13 or varying, a
+        non-number, non-increasing time, latitude outside [-90, 90] deg,
+        longitude outside [-180, 360] deg, a σ <= 0; naming file, line, field.
+
+    Warns
+    -----
+    StaleEpochWarning
+        If stale epochs were found.
+    """
+    name = os.fspath(path)
+    values, lines = _read_table(path, (7, 10, 13), {7: _GNSS7, 10: GNSS_FIELDS[:10],
+                                                    13: GNSS_FIELDS}, "GNSS: SOW, lat, lon [deg], "
+                                "h [m], (VN, VE, VD [m/s],) sigma N, E, D [m]")
+    k = values.shape[1]
+    names = _GNSS7 if k == 7 else GNSS_FIELDS[:k]
+    cols = {n: np.ascontiguousarray(values[:, j]) for j, n in enumerate(names)}
+    t = cols.pop("sow")
+    _check_increasing(t, lines, name)
+    _check_range(cols["lat"], np.abs(cols["lat"]) > 90.0, lines, name, "lat",
+                 "lat = {value} deg is outside [-90, 90] deg")
+    _check_range(cols["lon"], (cols["lon"] < -180.0) | (cols["lon"] > 360.0), lines, name,
+                 "lon", "lon = {value} deg is outside [-180, 360] deg")
+    for c in ("sigma_n", "sigma_e", "sigma_d", "sigma_vn", "sigma_ve", "sigma_vd"):
+        if c in cols:
+            unit = "m/s" if c.startswith("sigma_v") else "m"
+            _check_range(cols[c], ~(cols[c] > 0.0), lines, name, c,
+                         f"{c} = {{value}} {unit}: a standard deviation must be > 0")
+    order = [c for c in ("lat", "lon", "alt", "sigma_n", "sigma_e", "sigma_d", "VN", "VE", "VD",
+                         "sigma_vn", "sigma_ve", "sigma_vd") if c in cols]
+    frame = pd.DataFrame({c: cols[c] for c in order}, index=pd.Index(t, name="t"))
+    stale = find_stale(np.column_stack([cols[c] for c in order]))
+    frame["stale"] = stale
+    stale_lines = [int(x) for x in lines[stale]]
+    frame.attrs.update(source=name, time_origin="week", gps_week=None,
+                       n_stale=len(stale_lines), stale_lines=stale_lines)
+    if stale_lines:
+        warnings.warn(StaleEpochWarning(
+            f"{name}: {len(stale_lines)} stale GNSS epoch{'s' if len(stale_lines) > 1 else ''} "
+            f"(all fields repeat the previous epoch) at lines "
+            f"{', '.join(map(str, stale_lines[:10]))}{', ...' if len(stale_lines) > 10 else ''}"
+            "; flagged in column 'stale', not dropped"), stacklevel=2)
+    return frame
+
+
+# ---------------------------------------------------------------------- navigation result
+def read_kfgins_nav(path: str | os.PathLike) -> pd.DataFrame:
+    """Read a KF-GINS navigation result (``KF_GINS_Navresult.nav``) or ground truth.
+
+    Parameters
+    ----------
+    path
+        Text file of 11 fields: week, SOW [s], lat, lon [deg], h [m], VN, VE,
+        VD [m/s], roll, pitch, yaw [deg].
+
+    Returns
+    -------
+    pandas.DataFrame
+        The trajectory frame of :mod:`strapdown.io.trajectory_csv`: index
+        ``t`` [s] = SOW + 604800 (week - first week) (continues past the end of
+        the week), columns ``lat, lon, alt, VN, VE, VD, roll, pitch, heading``
+        (heading = yaw in [0, 360) deg) and ``q_w, q_x, q_y, q_z`` = ``q_nb`` of
+        ``Rz(yaw) Ry(pitch) Rx(roll)``. ``attrs``: ``source``,
+        ``time_origin="week"``, ``gps_week`` (first week; None when the file
+        has 0, the KF-GINS placeholder).
+
+    Raises
+    ------
+    InputError
+        Binary file, a field count other than 11, a non-number, a
+        non-integer or negative week, non-increasing time, latitude or pitch
+        outside [-90, 90] deg; naming file, line and field.
+    """
+    name = os.fspath(path)
+    values, lines = _read_table(path, (11,), NAV_FIELDS, "navigation result: week, SOW, lat, "
+                                "lon [deg], h [m], VN, VE, VD [m/s], roll, pitch, yaw [deg]")
+    week = values[:, 0]
+    _check_range(week, (week != np.round(week)) | (week < 0), lines, name, "week",
+                 "week = {value}: expected a GPS week number (integer >= 0)")
+    t = values[:, 1] + SECONDS_PER_WEEK * (week - week[0])
+    _check_increasing(t, lines, name)
+    for j, c in ((2, "lat"), (9, "pitch")):
+        _check_range(values[:, j], np.abs(values[:, j]) > 90.0, lines, name, c,
+                     c + " = {value} deg is outside [-90, 90] deg")
+    roll, pitch, yaw = values[:, 8], values[:, 9], values[:, 10]
+    heading = np.mod(yaw, 360.0)
+    heading = np.where(heading >= 360.0, 0.0, heading)
+    q_nb = quat_from_rph(np.radians(roll), np.radians(pitch), np.radians(yaw))
+    data = dict(zip(STATE_COLUMNS, (values[:, 2], values[:, 3], values[:, 4], values[:, 5],
+                                    values[:, 6], values[:, 7], roll, pitch, heading)))
+    data.update(zip(QUAT_COLUMNS, q_nb.T))
+    frame = pd.DataFrame({c: np.ascontiguousarray(v) for c, v in data.items()},
+                         index=pd.Index(np.ascontiguousarray(t), name="t"))
+    w0 = int(week[0])
+    frame.attrs.update(source=name, time_origin="week", gps_week=w0 if w0 > 0 else None)
+    return frame
+
+
+def write_kfgins_nav(traj: pd.DataFrame, path: str | os.PathLike, *, gps_week: int = 0) -> None:
+    """Write a trajectory frame as a KF-GINS navigation result (11 fields), atomically.
+
+    Parameters
+    ----------
+    traj
+        Trajectory frame indexed by ``t`` [s] (or with a ``t`` column) with
+        ``lat, lon, alt, VN, VE, VD, roll, pitch, heading`` [deg, m, m/s, deg].
+        ``t`` is taken as GPS seconds of week of ``gps_week`` (values past
+        604800 s go to the following weeks); with
+        ``traj.attrs["time_origin"] == "gps"`` (seconds since 1980-01-06) the
+        week is computed from ``t``. ``"unix"`` is refused (leap seconds).
+    path
+        Output file; written to a temporary file in the same directory, then
+        renamed with :func:`os.replace`.
+    gps_week
+        GPS week of ``t = 0`` (KF-GINS writes 0, meaning unknown).
+
+    Raises
+    ------
+    InputError
+        A missing column, a non-finite value, a ``unix`` time origin, a
+        negative time.
+    """
+    name = os.fspath(path)
+    need = STATE_COLUMNS
+    missing = [c for c in need if c not in traj.columns]
+    if missing:
+        raise InputError(f"cannot write a KF-GINS navigation result: missing column "
+                         f"'{missing[0]}'; expected {', '.join(need)}", file=name,
+                         column=missing[0])
+    origin = traj.attrs.get("time_origin")
+    if origin == "unix":
+        raise InputError("cannot write a KF-GINS navigation result from unix time stamps "
+                         "(GPS week and seconds of week need the leap seconds); convert t to "
+                         "GPS seconds of week first", file=name, column="t")
+    t = np.asarray(traj["t"] if "t" in traj.columns else traj.index, dtype=np.float64)
+    if origin == "gps":
+        gps_week = 0
+    if t.size and (not np.all(np.isfinite(t)) or t.min() < 0.0):
+        raise InputError("time must be finite and >= 0 s (GPS seconds of week)", file=name,
+                         column="t")
+    k = np.floor(t / SECONDS_PER_WEEK)
+    week = int(gps_week) + k
+    sow = t - k * SECONDS_PER_WEEK
+    cols = [np.asarray(traj[c], dtype=np.float64) for c in need]
+    body = np.column_stack([week, sow] + cols)
+    bad = ~np.isfinite(body)
+    if bad.any():
+        r, j = np.argwhere(bad)[0]
+        raise InputError(f"non-finite value at t = {float(t[r])!r} s; cannot write", file=name,
+                         column=NAV_FIELDS[j] if j < 2 else need[j - 2])
+    fmt = ["%d", "%.9f", "%.11f", "%.11f"] + ["%.9f"] * 7
+    with atomic_text(name, encoding="ascii") as fh:
+        np.savetxt(fh, body, fmt=fmt, delimiter=" ")
+
+
+# ---------------------------------------------------------------------- configuration
+#: KF-GINS keys read by ``kf_gins.cpp``.
+_KNOWN_KEYS = ("imupath", "gnsspath", "outputpath", "imudatalen", "imudatarate", "starttime",
+               "endtime", "initpos", "initvel", "initatt", "initgyrbias", "initaccbias",
+               "initgyrscale", "initaccscale", "initposstd", "initvelstd", "initattstd",
+               "initbgstd", "initbastd", "initsgstd", "initsastd", "imunoise", "antlever")
+_NOISE_KEYS = ("arw", "vrw", "gbstd", "abstd", "gsstd", "asstd", "corrtime")
+
+
+def _num(x: float) -> str:
+    """Shortest text of a float that reads back the same (``0.003``, ``1e-05``)."""
+    x = float(x)
+    return str(int(x)) if x.is_integer() and abs(x) < 1e15 else repr(x)
+
+
+class _Yaml:
+    """A loaded KF-GINS YAML with the line of every key (for messages)."""
+
+    def __init__(self, path: str | os.PathLike) -> None:
+        try:
+            import yaml
+        except ImportError:
+            raise InputError("reading a KF-GINS YAML configuration needs PyYAML: pip install "
+                             "'strapdown[formats]'", file=os.fspath(path)) from None
+        self.name = os.fspath(path)
+        text = _read_bytes(path).decode("utf-8", errors="replace")
+        try:
+            node = yaml.compose(text, Loader=yaml.SafeLoader)
+            self.doc = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None)
+            problem = getattr(exc, "problem", None) or str(exc)
+            raise InputError(f"YAML syntax error: {' '.join(str(problem).split())}",
+                             file=self.name,
+                             row=None if mark is None else mark.line + 1) from None
+        if not isinstance(self.doc, Mapping):
+            raise InputError("expected a YAML mapping of KF-GINS keys (imupath, initpos, ...)",
+                             file=self.name)
+        self.lines: dict[str, int] = {}
+        if isinstance(node, yaml.MappingNode):
+            for k, v in node.value:
+                self.lines[str(k.value)] = k.start_mark.line + 1
+                if isinstance(v, yaml.MappingNode):
+                    for k2, _ in v.value:
+                        self.lines[f"{k.value}.{k2.value}"] = k2.start_mark.line + 1
+
+    def error(self, key: str, message: str) -> InputError:
+        return InputError(message, file=self.name, row=self.lines.get(key), column=key)
+
+    def get(self, key: str) -> Any:
+        node: Any = self.doc
+        for part in key.split("."):
+            if not isinstance(node, Mapping) or part not in node:
+                return None
+            node = node[part]
+        return node
+
+    def number(self, key: str) -> float | None:
+        v = self.get(key)
+        if v is None:
+            return None
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise self.error(key, f"expected a number, got {v!r}")
+        return float(v)
+
+    def vector(self, key: str) -> list[float] | None:
+        v = self.get(key)
+        if v is None:
+            return None
+        if (not isinstance(v, (list, tuple)) or len(v) != 3 or any(
+                isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x)
+                for x in v)):
+            raise self.error(key, f"expected a list of 3 numbers, got {v!r}")
+        return [float(x) for x in v]
+
+
+def translate_kfgins_yaml(path: str | os.PathLike) -> dict[str, Any]:
+    """Translate a KF-GINS ``kf-gins.yaml`` into our navigate inputs.
+
+    Mapping (KF-GINS units as converted by ``kf_gins.cpp`` ``loadConfig``; the
+    TOML keeps catalogue units that :func:`strapdown.config.parse_quantity`
+    converts, e.g. ``15 mGal`` = 1.5e-4 m/s², ``0.003 deg/sqrt(h)`` =
+    0.003 π/180/60 rad/√s):
+
+    ================================  =============================================
+    KF-GINS key [unit]                ours
+    ================================  =============================================
+    imupath, gnsspath                 ``imu``, ``gnss`` (paths as written)
+    starttime, endtime [s of week]    ``start``, ``end`` (``endtime: -1`` -> None)
+    initpos [deg, deg, m],            ``init`` = ``lat,lon,alt,VN,VE,VD,roll,pitch,
+    initvel [m/s], initatt [deg]      heading`` (heading = yaw)
+    initposstd [m] N, E, D            ``sigma_pos`` (N, E, D)
+    initvelstd [m/s] N, E, D          ``sigma_vel``
+    initattstd [deg] roll,pitch,yaw   ``sigma_att`` (KF-GINS puts them in its
+                                      n-frame φ-angle covariance N, E, D, as ours)
+    imunoise.arw [deg/√h]             ``arw``
+    imunoise.vrw [m/s/√h]             ``vrw``
+    imunoise.gbstd [deg/h],           ``gyro_bias_instability``,
+    imunoise.abstd [mGal]             ``accel_bias_instability`` (steady-state σ of
+                                      the first-order Gauss-Markov biases)
+    imunoise.corrtime [h]             ``bias_tau``, ``bias_model = "gauss_markov"``
+    initbgstd [deg/h], initbastd      ``sigma_gyro_bias``, ``sigma_accel_bias``
+    [mGal] (default gbstd, abstd)
+    initsgstd, initsastd [ppm]        ``sigma_gyro_scale``, ``sigma_accel_scale``,
+    (default gsstd, asstd)            ``states = 21``
+    antlever [m] FRD                  ``lever_arm``, ``estimate_lever_arm = false``
+    ================================  =============================================
+
+    KF-GINS gives every noise per axis; ours are scalars: equal axes map
+    exactly, otherwise the largest is used (conservative) and a note says so.
+    Reported in ``unmapped`` (no equivalent): ``outputpath``, ``imudatarate``
+    (our readers take the interval from the time tags), ``imudatalen`` other
+    than 7, non-zero ``initgyrbias``/``initaccbias``/``initgyrscale``/
+    ``initaccscale`` (initial sensor-error values), the Gauss-Markov driving
+    noise of the scale factors (``gsstd``, ``asstd``; ours are random
+    constants) and any unknown key.
+
+    Parameters
+    ----------
+    path
+        The KF-GINS YAML file.
+
+    Returns
+    -------
+    dict
+        ``toml`` (str: a navigate TOML with the ``[integration]`` table, each key
+        commented with its source YAML key and value), ``init`` (str or None),
+        ``imu``, ``gnss`` (str or None), ``start``, ``end`` (float or None),
+        ``unmapped`` (dict YAML key -> why it was not translated), ``notes``
+        (list of str: approximations made).
+
+    Raises
+    ------
+    InputError
+        PyYAML missing, a YAML syntax error (with its line), a value of the
+        wrong type (naming the key and its line).
+    """
+    y = _Yaml(path)
+    unmapped: dict[str, str] = {}
+    notes: list[str] = []
+    rows: list[tuple[str, str, str]] = []        # (key, toml value, comment)
+
+    def scalar_of(key: str, v: list[float]) -> float:
+        if max(v) != min(v):
+            notes.append(f"{key} = {v}: per-axis values differ; the largest, {_num(max(v))}, "
+                         "is used (our noise parameters are the same for the three axes)")
+        return max(v)
+
+    for key in y.doc:
+        if str(key) not in _KNOWN_KEYS:
+            unmapped[str(key)] = "not a KF-GINS key read by kf_gins.cpp; not translated"
+    noise = y.get("imunoise")
+    if noise is not None and not isinstance(noise, Mapping):
+        raise y.error("imunoise", f"expected a mapping of {', '.join(_NOISE_KEYS)}")
+    for key in (noise or {}):
+        if str(key) not in _NOISE_KEYS:
+            unmapped[f"imunoise.{key}"] = "not a KF-GINS imunoise key; not translated"
+
+    def path_of(key: str) -> str | None:
+        v = y.get(key)
+        if v is None:
+            return None
+        if not isinstance(v, str):
+            raise y.error(key, f"expected a file path (string), got {v!r}")
+        return v
+
+    imu, gnss = path_of("imupath"), path_of("gnsspath")
+    out = path_of("outputpath")
+    if out is not None:
+        unmapped["outputpath"] = (f"{out!r}: KF-GINS writes its results in this folder; give "
+                                  "strapdown navigate --out FILE")
+    rate = y.number("imudatarate")
+    if rate is not None:
+        unmapped["imudatarate"] = (f"{_num(rate)} Hz: not needed, our readers take the "
+                                   "sampling interval from the time tags")
+    length = y.number("imudatalen")
+    if length is not None and length != 7:
+        unmapped["imudatalen"] = (f"{_num(length)}: only the first 7 IMU fields are read "
+                                  "(field 8, odometer speed, is not used)")
+    start, end = y.number("starttime"), y.number("endtime")
+    if end is not None and end < 0:
+        end = None
+
+    pos, vel, att = y.vector("initpos"), y.vector("initvel"), y.vector("initatt")
+    init = None
+    if pos is not None and vel is not None and att is not None:
+        if abs(pos[0]) > 90.0 or abs(att[1]) > 90.0:
+            key = "initpos" if abs(pos[0]) > 90.0 else "initatt"
+            raise y.error(key, "latitude and pitch must be within [-90, 90] deg")
+        init = ",".join(_num(x) for x in pos + vel + att)
+    else:
+        notes.append("initpos, initvel and initatt are not all given: no --init line")
+
+    for key, unit in (("initgyrbias", "deg/h"), ("initaccbias", "mGal"),
+                      ("initgyrscale", "ppm"), ("initaccscale", "ppm")):
+        v = y.vector(key)
+        if v is not None and any(x != 0.0 for x in v):
+            unmapped[key] = (f"{v} {unit}: initial sensor-error values have no [integration] "
+                             "key (correct the IMU data first, e.g. with a calibration file)")
+
+    def vec3(key: str, unit: str, scale_key: str, comment_unit: str) -> None:
+        v = y.vector(key)
+        if v is not None:
+            rows.append((scale_key, "[" + ", ".join(f'"{_num(x)} {unit}"' for x in v) + "]",
+                         f"{key} = {v} [{comment_unit}]"))
+
+    vec3("initposstd", "m", "sigma_pos", "m, N E D")
+    vec3("initvelstd", "m/s", "sigma_vel", "m/s, N E D")
+    vec3("initattstd", "deg", "sigma_att", "deg, roll pitch yaw -> N E D")
+
+    def noise_scalar(key: str, unit: str, ours: str, comment_unit: str) -> float | None:
+        v = y.vector(f"imunoise.{key}")
+        if v is None:
+            return None
+        value = scalar_of(f"imunoise.{key}", v)
+        rows.append((ours, f'"{_num(value)} {unit}"', f"imunoise.{key} = {v} [{comment_unit}]"))
+        return value
+
+    noise_scalar("arw", "deg/sqrt(h)", "arw", "deg/sqrt(hr)")
+    noise_scalar("vrw", "m/s/sqrt(h)", "vrw", "m/s/sqrt(hr)")
+    gb = noise_scalar("gbstd", "deg/h", "gyro_bias_instability", "deg/hr")
+    ab = noise_scalar("abstd", "mGal", "accel_bias_instability", "mGal")
+    tau = y.number("imunoise.corrtime")
+    if tau is not None:
+        if not tau > 0.0:
+            raise y.error("imunoise.corrtime", f"correlation time must be > 0 h, got {tau!r}")
+        rows.append(("bias_model", '"gauss_markov"',
+                     "KF-GINS: first-order Gauss-Markov biases and scale factors"))
+        rows.append(("bias_tau", f'"{_num(tau)} h"', f"imunoise.corrtime = {_num(tau)} [hr]"))
+    for key, dflt, unit, ours, cu in (("initbgstd", "gbstd", "deg/h", "sigma_gyro_bias", "deg/hr"),
+                                      ("initbastd", "abstd", "mGal", "sigma_accel_bias", "mGal"),
+                                      ("initsgstd", "gsstd", "ppm", "sigma_gyro_scale", "ppm"),
+                                      ("initsastd", "asstd", "ppm", "sigma_accel_scale", "ppm")):
+        v = y.vector(key)
+        src = key
+        if v is None:
+            v = y.vector(f"imunoise.{dflt}")
+            src = f"imunoise.{dflt} (default of {key})"
+        if v is None:
+            continue
+        value = scalar_of(key if src == key else f"imunoise.{dflt}", v) if src == key \
+            else max(v)
+        rows.append((ours, f'"{_num(value)} {unit}"', f"{src} = {v} [{cu}]"))
+    if any(r[0] in ("sigma_gyro_scale", "sigma_accel_scale") for r in rows):
+        rows.insert(0, ("states", "21", "KF-GINS: 21 error states (PVA, biases, scale factors)"))
+    for key, init_key in (("gsstd", "initsgstd"), ("asstd", "initsastd")):
+        v = y.vector(f"imunoise.{key}")
+        if v is not None and tau is not None:
+            unmapped[f"imunoise.{key}"] = (
+                f"{v} ppm with corrtime {_num(tau)} h: the Gauss-Markov driving noise of the "
+                "scale factors has no equivalent (ours are random constants)"
+                + ("" if y.get(init_key) is not None else "; used only as their initial sigma"))
+    lever = y.vector("antlever")
+    if lever is not None:
+        rows.append(("lever_arm", "[" + ", ".join(f'"{_num(x)} m"' for x in lever) + "]",
+                     f"antlever = {lever} [m, FRD]"))
+        rows.append(("estimate_lever_arm", "false", "KF-GINS does not estimate the lever arm"))
+    if gb is None and ab is None and tau is None:
+        notes.append("no imunoise: the sensor noise comes from our defaults")
+
+    width = max([len(f"{k} = {v}") for k, v, _ in rows] + [0])
+    header = [f"# strapdown navigate configuration translated from the KF-GINS file {y.name}",
+              "# by strapdown.io.kfgins.translate_kfgins_yaml; comments give the KF-GINS key,",
+              "# value and unit. Run e.g.: strapdown navigate --imu IMU.csv --gnss GNSS.csv",
+              f"#   --init {init if init is not None else '...'} --config THIS.toml"]
+    for key, why in unmapped.items():
+        header.append(f"# not translated: {key}: {why}")
+    for note in notes:
+        header.append(f"# note: {note}")
+    body = ["[integration]"] + [f"{f'{k} = {v}':<{width}}  # {c}" for k, v, c in rows]
+    toml = "\n".join(header + [""] + body) + "\n"
+    return {"toml": toml, "init": init, "imu": imu, "gnss": gnss, "start": start, "end": end,
+            "unmapped": unmapped, "notes": notes}

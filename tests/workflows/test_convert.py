@@ -1,0 +1,63 @@
+"""strapdown convert: formats in and out, round trips, refusals."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from strapdown.cli import app
+from strapdown.io.load import load_gnss, load_trajectory
+
+runner = CliRunner()
+WALK = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "rtklib-walk"
+
+
+def _traj(tmp_path):
+    from strapdown.io.trajectory_csv import write_trajectory
+    from strapdown.rotation import quat_from_rph
+    t = np.arange(0, 20, 0.5) + 63000.0
+    h = np.mod(30 + 5 * t, 360)
+    q = quat_from_rph(np.radians(2 + 0 * t), np.radians(-1 + 0 * t), np.radians(h))
+    import pandas as pd
+    df = pd.DataFrame({"lat": 30.5 + 1e-6 * t, "lon": 114.3 + 2e-6 * t, "alt": 20 + 0.01 * t,
+                       "VN": 1 + 0 * t, "VE": 2 + 0 * t, "VD": 0 * t, "roll": 2 + 0 * t,
+                       "pitch": -1 + 0 * t, "heading": h, "q_w": q[:, 0], "q_x": q[:, 1],
+                       "q_y": q[:, 2], "q_z": q[:, 3]}, index=pd.Index(t, name="t"))
+    write_trajectory(df, tmp_path / "traj.csv")
+    return df
+
+
+@pytest.mark.parametrize("ext", [".nav", ".parquet", ".pos"])
+def test_trajectory_round_trip(tmp_path, ext):
+    df = _traj(tmp_path)
+    out = tmp_path / f"o{ext}"
+    res = runner.invoke(app, ["convert", str(tmp_path / "traj.csv"), str(out), "--json"])
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["rows"] == len(df)
+    back = load_gnss(out) if ext == ".pos" else load_trajectory(out)
+    assert np.allclose(back["lat"], df["lat"], atol=1e-9)
+    assert np.allclose(back["alt"], df["alt"], atol=1e-4)
+    if ext != ".pos":
+        assert np.allclose(back["heading"], df["heading"], atol=1e-8)
+
+
+def test_refusals(tmp_path):
+    _traj(tmp_path)
+    src = tmp_path / "traj.csv"
+    res = runner.invoke(app, ["convert", str(src), str(src)])
+    assert res.exit_code == 2 and "never overwritten" in res.output
+    res = runner.invoke(app, ["convert", str(src), str(tmp_path / "x.docx")])
+    assert res.exit_code == 2 and "unknown output format" in res.output
+    assert len(res.output.strip().splitlines()) == 1
+
+
+@pytest.mark.skipif(not (WALK / "gnss_1730.ubx").is_file(), reason="rtklib-walk not found")
+@pytest.mark.parametrize("ext", [".kml", ".gpx", ".geojson", ".csv"])
+def test_ubx_fixes_to_map_formats(tmp_path, ext):
+    out = tmp_path / f"walk{ext}"
+    res = runner.invoke(app, ["convert", str(WALK / "gnss_1730.ubx"), str(out), "--json"])
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["rows"] == 536 and out.stat().st_size > 10_000
