@@ -337,7 +337,7 @@ def demo(
             result = run_demo(out, seed=DEMO_SEED if seed is None else seed,
                               closed_form=not no_closed_form)
         else:
-            with console.status("running the demo flight ..."):
+            with JobProgress("running the demo flight (the first run compiles the kernels)"):
                 result = run_demo(out, seed=DEMO_SEED if seed is None else seed,
                                   closed_form=not no_closed_form)
     except (InputError, AlgorithmError, ValueError, OSError) as exc:
@@ -569,7 +569,8 @@ def allan(
     optionally the INS/GNSS filter noise mapped from them (--emit-config)."""
     from .analysis.allan import allan_from_file, write_noise_config
     try:
-        result = allan_from_file(file, rate=rate, plot=plot, imu_axes=imu_axes)
+        with JobProgress("Allan variance"):
+            result = allan_from_file(file, rate=rate, plot=plot, imu_axes=imu_axes)
         if emit_config is not None:
             result["integration"] = write_noise_config(result, emit_config)
         if report is not None:
