@@ -231,10 +231,15 @@ def test_nav_errors(tmp_path):
     path.write_text("0.5 1.0 30 114 20 0 0 0 0 0 0\n")
     with pytest.raises(InputError, match=r"line 1, column 'week'"):
         read_kfgins_nav(path)
+    # unix time on the GPS scale: week and second of week by arithmetic (no leap seconds);
+    # 2025-08-28 17:30:39.749 GPST is week 2381, second 408639.749
     traj = _trajectory()
+    traj.index = pd.Index(traj.index.to_numpy(float) - traj.index[0] + 1756402239.749,
+                          name="t")
     traj.attrs["time_origin"] = "unix"
-    with pytest.raises(InputError, match="leap seconds"):
-        write_kfgins_nav(traj, path)
+    write_kfgins_nav(traj, path)
+    first = path.read_text().split()[:2]
+    assert first[0] == "2381" and float(first[1]) == pytest.approx(408639.749, abs=1e-6)
     with pytest.raises(InputError, match="missing column 'heading'"):
         write_kfgins_nav(_trajectory().drop(columns="heading"), path)
 

@@ -281,3 +281,25 @@ def test_parse_init_partial_errors():
         parse_init_partial(",,,inf,,,,,")
     with _pt.raises(InputError, match="field 4 \\(VN\\): empty"):     # strict form unchanged
         parse_init("1,2,3,,5,6,7,8,9")
+
+
+def test_time_scale_survives_a_write_read_cycle(tmp_path):
+    """The '# time_origin:' line records the time scale of t (so that a later conversion to
+    GPS week/second or UTC is right); without attrs no line is written."""
+    from strapdown.io.gnss_csv import read_gnss, write_gnss
+    from strapdown.io.trajectory_csv import read_trajectory, write_trajectory
+    from strapdown.mechanization.navigator import initial_row
+    traj = initial_row({"lat": 45.0, "lon": 7.0, "alt": 100.0, "VN": 0.0, "VE": 0.0,
+                        "VD": 0.0, "roll": 0.0, "pitch": 0.0, "heading": 10.0}, 408639.749)
+    traj.attrs.update(time_origin="week", gps_week=2381)
+    write_trajectory(traj, tmp_path / "t.csv")
+    assert (tmp_path / "t.csv").read_text().startswith("# time_origin: week, gps_week: 2381\n")
+    back = read_trajectory(tmp_path / "t.csv")
+    assert back.attrs["time_origin"] == "week" and back.attrs["gps_week"] == 2381
+    fixes = traj[["lat", "lon", "alt"]].copy()
+    fixes.attrs.update(time_origin="unix")
+    write_gnss(fixes, tmp_path / "g.csv")
+    assert read_gnss(tmp_path / "g.csv").attrs["time_origin"] == "unix"
+    traj.attrs.clear()
+    write_trajectory(traj, tmp_path / "u.csv")
+    assert "time_origin" not in read_trajectory(tmp_path / "u.csv").attrs

@@ -177,3 +177,24 @@ def test_calibration_report_tables(command_reports):
 def test_allan_report_has_fitted_lines(command_reports):
     text = command_reports["allan"][0].read_text(encoding="utf-8")
     assert "Fitted noise terms" in text and "fit gyro_x" in text and '"type":"log"' in text
+
+
+def test_absolute_time_tags_counted_from_the_first_row(nav_inputs):
+    """Unix time tags (GPS scale) are plotted from t0, and the page says the UTC start."""
+    t0 = 1756402240.0                     # 2025-08-28 17:30:40 GPST = 17:30:22 UTC
+    shifted = {}
+    for key, frame in nav_inputs.items():
+        if isinstance(frame, pd.DataFrame):
+            frame = frame.copy()
+            if "t" in frame.columns:
+                frame["t"] = frame["t"] + t0
+            else:
+                frame.index = pd.Index(frame.index.to_numpy(float) + t0, name="t")
+        shifted[key] = frame
+    shifted["trajectory"].attrs["time_origin"] = "unix"
+    page = navigation_page(**shifted, truth=shift_north(shifted["trajectory"], 5.0))
+    assert "2025-08-28 17:30:22 UTC" in page.render()
+    x = np.asarray(_trace(_figure(page, "Position error"), "north").x)
+    assert x[0] == pytest.approx(0.0) and x[-1] == pytest.approx(100.0)
+    y = np.asarray(_trace(_figure(page, "Position error"), "north").y)
+    np.testing.assert_allclose(y, -5.0, atol=1e-3)

@@ -234,6 +234,17 @@ class CsvTable:
         return (f"the header (line {self.header_line})" if self.header_line
                 else "the fields declared by --columns")
 
+    def leading_comments(self) -> list[str]:
+        """The ``#`` comment lines before the header (or the first data line)."""
+        first = self.header_line - 1 if self.header_line else int(self._data_index[0]) \
+            if self._data_index.size else len(self._starts)
+        out = []
+        for i in range(first):
+            text = self._buf[self._starts[i]:self._ends[i]].decode("utf-8", "replace").strip()
+            if text.startswith("#"):
+                out.append(text)
+        return out
+
     def lines_span(self) -> str:
         """'lines a-b' covering the data rows, for whole-file messages."""
         if self.n_rows == 0:

@@ -43,6 +43,7 @@ import numpy as np
 import pandas as pd
 
 from strapdown.errors import InputError
+from strapdown.io.timescale import time_scale_comment, time_scale_from_comments
 from strapdown.io._csv import (CsvTable, _check_min_rows, _fmt, check_increasing,
                                write_csv_atomic)
 
@@ -109,7 +110,9 @@ def read_gnss(path: str | os.PathLike, *, extra: bool = True) -> pd.DataFrame:
     pandas.DataFrame
         Index ``t`` [s]; the standard columns present (in the order of
         :data:`GNSS_COLUMNS`), then ``stale`` (bool), then the extra columns.
-        ``attrs``: ``source``, ``n_stale``, ``stale_lines``.
+        ``attrs``: ``source``, ``n_stale``, ``stale_lines``, and ``time_origin`` /
+        ``gps_week`` when the file's ``# time_origin:`` line (written by
+        :func:`write_gnss` for a frame that has them) says its time scale.
 
     Raises
     ------
@@ -173,7 +176,8 @@ def read_gnss(path: str | os.PathLike, *, extra: bool = True) -> pd.DataFrame:
     for c in others:
         frame[c] = data[c]
     stale_lines = [table.line(int(r)) for r in np.flatnonzero(stale)]
-    frame.attrs.update(source=os.fspath(path), n_stale=len(stale_lines),
+    frame.attrs.update(time_scale_from_comments(table.leading_comments()),
+                       source=os.fspath(path), n_stale=len(stale_lines),
                        stale_lines=stale_lines)
     if stale_lines:
         shown = ", ".join(map(str, stale_lines[:10])) + (", ..." if len(stale_lines) > 10
@@ -225,4 +229,5 @@ def write_gnss(df: pd.DataFrame, path: str | os.PathLike, *,
     for c in df.columns:
         if str(c) not in standard and str(c) != "t":
             out[str(c)] = df[c].to_numpy()
+    comments = [*time_scale_comment(df.attrs), *comments]
     write_csv_atomic(out, name, "%.17g", comments=comments)

@@ -71,6 +71,7 @@ from strapdown.io._csv import atomic_text
 from strapdown.io.axes import mat_from_axes, normalize_axes
 from strapdown.io.gnss_csv import StaleEpochWarning, find_stale
 from strapdown.io.imu_csv import GAP_FACTOR, MAX_ACCEL, MAX_RATE, ImuData
+from strapdown.io.timescale import GPS_EPOCH_UNIX
 from strapdown.io.trajectory_csv import QUAT_COLUMNS, STATE_COLUMNS
 from strapdown.rotation import quat_from_rph
 
@@ -454,7 +455,8 @@ def write_kfgins_nav(traj: pd.DataFrame, path: str | os.PathLike, *, gps_week: i
         ``t`` is taken as GPS seconds of week of ``gps_week`` (values past
         604800 s go to the following weeks); with
         ``traj.attrs["time_origin"] == "gps"`` (seconds since 1980-01-06) the
-        week is computed from ``t``. ``"unix"`` is refused (leap seconds).
+        week is computed from ``t``; likewise for ``"unix"`` (seconds since
+        1970 on the GPS scale, :mod:`strapdown.io.timescale`).
     path
         Output file; written to a temporary file in the same directory, then
         renamed with :func:`os.replace`.
@@ -464,7 +466,7 @@ def write_kfgins_nav(traj: pd.DataFrame, path: str | os.PathLike, *, gps_week: i
     Raises
     ------
     InputError
-        A missing column, a non-finite value, a ``unix`` time origin, a
+        A missing column, a non-finite value, a
         negative time.
     """
     name = os.fspath(path)
@@ -475,12 +477,10 @@ def write_kfgins_nav(traj: pd.DataFrame, path: str | os.PathLike, *, gps_week: i
                          f"'{missing[0]}'; expected {', '.join(need)}", file=name,
                          column=missing[0])
     origin = traj.attrs.get("time_origin")
-    if origin == "unix":
-        raise InputError("cannot write a KF-GINS navigation result from unix time stamps "
-                         "(GPS week and seconds of week need the leap seconds); convert t to "
-                         "GPS seconds of week first", file=name, column="t")
     t = np.asarray(traj["t"] if "t" in traj.columns else traj.index, dtype=np.float64)
-    if origin == "gps":
+    if origin in ("unix", "gps"):
+        # seconds on the GPS scale (no leap seconds): weeks since 1980-01-06 directly
+        t = t - (GPS_EPOCH_UNIX if origin == "unix" else 0.0)
         gps_week = 0
     if t.size and (not np.all(np.isfinite(t)) or t.min() < 0.0):
         raise InputError("time must be finite and >= 0 s (GPS seconds of week)", file=name,

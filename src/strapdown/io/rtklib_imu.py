@@ -420,7 +420,8 @@ def read_rtklib_imu_log(path: str | os.PathLike, tag: str | os.PathLike | None =
                          "deg/s; declare the unit (--gyro-unit deg/s)", file=name,
                          row=int(lines[keep][r]), column="gyro_x")
     imu = ImuData(t=t, kind="rates", gyro=gyr @ mat.T, accel=acc @ mat.T, source=name,
-                  gaps=gaps, imu_axes=code)
+                  gaps=gaps, imu_axes=code, time_origin=time_origin,
+                  gps_week=_week if time_origin == "week" else None)
     clock = {"offset_s": a0 - tt.start_fraction, "rate_ppm": (b1 - 1.0) * 1e6,
              "residual_std_s": float(np.std(res)), "residual_max_s": float(np.max(np.abs(res))),
              "line_ends": mode, "counter_step_median_ms": med,

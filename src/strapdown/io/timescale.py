@@ -57,6 +57,8 @@ __all__ = [
     "from_week_sow",
     "gps_minus_utc",
     "gps_to_utc",
+    "time_scale_comment",
+    "time_scale_from_comments",
     "utc_to_gps",
     "week_sow",
 ]
@@ -275,3 +277,37 @@ def convert_origin(t: ArrayLike, from_origin: str, to_origin: str, *,
     out = arr + off if off else arr.copy()
     return _out(out, out.ndim == 0)
 
+
+
+#: Comment line a CSV writer puts at the top to record its time scale.
+_SCALE_COMMENT = "time_origin:"
+
+
+def time_scale_comment(attrs: dict) -> list[str]:
+    """``["time_origin: unix"]`` (with ``, gps_week: N`` for ``"week"``) from a frame's
+    ``attrs``; empty when the time scale is unknown. Written as a ``#`` line by the CSV
+    writers of :mod:`strapdown.io` and read back by :func:`time_scale_from_comments`."""
+    origin = attrs.get("time_origin")
+    if origin not in TIME_ORIGINS:
+        return []
+    week = attrs.get("gps_week")
+    text = f"{_SCALE_COMMENT} {origin}"
+    if origin == "week" and week is not None:
+        text += f", gps_week: {int(week)}"
+    return [text]
+
+
+def time_scale_from_comments(lines: list[str]) -> dict:
+    """``{"time_origin": ..., "gps_week": ...}`` from the ``#`` lines of a file (the line
+    of :func:`time_scale_comment`); empty when there is none."""
+    for line in lines:
+        text = line.lstrip("#").strip()
+        if not text.startswith(_SCALE_COMMENT):
+            continue
+        parts = {k.strip(): v.strip() for k, v in (p.split(":", 1) for p in text.split(",")
+                                                     if ":" in p)}
+        origin = parts.get("time_origin", "")
+        if origin in TIME_ORIGINS:
+            week = parts.get("gps_week", "")
+            return {"time_origin": origin, "gps_week": int(week) if week.isdigit() else None}
+    return {}

@@ -16,7 +16,10 @@ heading``             deg        ``mat_nb = Rz(heading) Ry(pitch) Rx(roll)``
 ``q_w, q_x, q_y, q_z``           ``q_nb`` (body to NED), scalar first
 ====================  =========  ====================================
 
-plus any extra columns. Files are written with ``%.17g`` so that every float64
+plus any extra columns. A first comment line ``# time_origin: unix`` (or
+``gps``, or ``week, gps_week: N``; :func:`strapdown.io.timescale.time_scale_comment`)
+records the time scale of ``t`` when the frame's ``attrs`` know it, and
+:func:`read_trajectory` puts it back into ``attrs``. Files are written with ``%.17g`` so that every float64
 survives a write/read round trip bit for bit, and atomically (a temporary file
 in the same directory, then :func:`os.replace`), so that an interrupted run
 never leaves a truncated file under the final name.
@@ -35,6 +38,7 @@ import numpy as np
 import pandas as pd
 
 from strapdown.errors import InputError
+from strapdown.io.timescale import time_scale_comment, time_scale_from_comments
 
 from strapdown.io._csv import (CsvTable, _check_min_rows, _fmt, _shorten, check_increasing,
                                write_csv_atomic)
@@ -90,6 +94,7 @@ def write_trajectory(df: pd.DataFrame, path: str | os.PathLike, *,
         out[c] = np.asarray(df[c].to_numpy(), dtype=np.float64)
     for c in extra:
         out[str(c)] = df[c].to_numpy()
+    comments = [*time_scale_comment(df.attrs), *comments]
     write_csv_atomic(out, name, "%.17g", comments=comments)
 
 
@@ -147,6 +152,7 @@ def read_trajectory(path: str | os.PathLike, *, extra: bool = True) -> pd.DataFr
                               "q_nb (norm 1)", row=r, column="q_w")
     cols = [c for c in numeric if c != "t"] + others
     frame = pd.DataFrame({c: data[c] for c in cols}, index=pd.Index(t, name="t"))
+    frame.attrs.update(time_scale_from_comments(table.leading_comments()), source=str(path))
     return frame
 
 

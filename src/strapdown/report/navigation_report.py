@@ -63,6 +63,38 @@ SENSOR_GROUPS = (("bg_", "gyro bias", "deg/h", _DEG_H), ("ba_", "accelerometer b
 
 
 # ----------------------------------------------------------------------------- data
+#: Time tags at or above this [s] are absolute (seconds of week, Unix or GPS time): the
+#: plots then count from the first solution row.
+ABSOLUTE_TIME = 1e5
+
+
+def _shifted(frame: pd.DataFrame | None, t0: float, column: str | None = None
+             ) -> pd.DataFrame | None:
+    """``frame`` with its time (index, or ``column``) minus ``t0``."""
+    if frame is None or not t0:
+        return frame
+    frame = frame.copy()
+    if column is not None:
+        if column in frame.columns:
+            frame[column] = frame[column].to_numpy(float) - t0
+        return frame
+    frame.index = pd.Index(frame.index.to_numpy(float) - t0, name=frame.index.name)
+    return frame
+
+
+def _clock(t0: float, trajectory: pd.DataFrame) -> str:
+    """``t0`` as a date and time when the frame says its time scale, else seconds."""
+    origin = trajectory.attrs.get("time_origin")
+    if origin in ("unix", "gps"):
+        from ..io.timescale import GPS_EPOCH_UNIX, gps_to_utc
+        unix = t0 + (GPS_EPOCH_UNIX if origin == "gps" else 0.0)
+        stamp = pd.Timestamp(float(gps_to_utc(unix)), unit="s")
+        return f"{stamp:%Y-%m-%d %H:%M:%S} UTC"
+    if origin == "week":
+        return f"GPS second of week {t0:.3f}"
+    return f"t = {t0:.3f} s"
+
+
 def _by_time(frame: pd.DataFrame | None) -> pd.DataFrame | None:
     """A frame indexed by ``t`` (a ``t`` column moves to the index), sorted."""
     if frame is None:
@@ -390,14 +422,22 @@ def navigation_page(*, trajectory: pd.DataFrame, sigma: pd.DataFrame | None = No
     from ..estimation.health import HealthConfig
 
     traj = _by_time(trajectory)
-    sigma, sensor_errors, gnss = _by_time(sigma), _by_time(sensor_errors), _by_time(gnss)
+    t_first, t_last = float(traj.index[0]), float(traj.index[-1])
+    t0 = t_first if abs(t_first) >= ABSOLUTE_TIME else 0.0
+    traj = _shifted(traj, t0)
+    sigma, sensor_errors = _shifted(_by_time(sigma), t0), _shifted(_by_time(sensor_errors), t0)
+    gnss, truth = _shifted(_by_time(gnss), t0), _shifted(_by_time(truth), t0)
+    innovations, events = _shifted(innovations, t0, "t"), _shifted(events, t0, "t")
     health = dict(health or {})
     spans = gnss_outages(gnss)
     err = truth_errors(traj, truth) if truth is not None else None
     if err is not None and not len(err):
         err = None
-    page = ReportPage(title, subtitle=(f"{len(traj)} solution rows, t = "
-                                       f"{traj.index[0]:.6g} … {traj.index[-1]:.6g} s"))
+    span = f"t = {t_first:.6g} … {t_last:.6g} s"
+    if t0:
+        span = (f"{t_last - t_first:.1f} s from {_clock(t0, trajectory)}; the plots' t "
+                f"counts from t0 = {t0:.3f} s")
+    page = ReportPage(title, subtitle=f"{len(traj)} solution rows, {span}")
     if health:
         page.add_status(health.get("status", "unknown"), health.get("reasons") or [],
                         title="health")
