@@ -153,3 +153,13 @@ def test_psins_log_read_by_the_imu_loader():
     assert imu.kind == "increments" and len(imu) == 184719
     with pytest.raises(OptionError, match="fixes its fields and units"):
         load_imu(DATA / "psins-lasergyro" / "lasergyro.imu", ImuOptions(gyro_unit="deg"))
+
+
+@pytest.mark.skipif(not (DATA / "kingston-2008" / "f_w_IMSseconds_dt.mat").is_file(),
+                    reason="kingston-2008 data set not found")
+def test_kingston_mat_read_by_the_imu_loader():
+    from strapdown.io.kingston import read_kingston
+    imu = load_imu(DATA / "kingston-2008" / "f_w_IMSseconds_dt.mat")
+    ref = read_kingston(DATA / "kingston-2008").imu
+    assert np.array_equal(imu.t, ref.t) and np.array_equal(imu.gyro, ref.gyro)
+    assert imu.time_origin == "week"

@@ -62,7 +62,7 @@ from numpy.typing import NDArray
 
 from ..errors import InputError
 from ..io._csv import CsvTable, _check_min_rows, check_increasing
-from ..io.imu_csv import ImuData, read_imu
+from ..io.imu_csv import ImuData
 from .gyro import (calibrate_gyro_rate_table, calibrate_gyro_rotations,
                    gyro_bias_g_sensitivity)
 from .model import ImuCalibration
@@ -362,13 +362,15 @@ def read_session_imu(path: str | os.PathLike, rate: float | None = IMUCAL_RATE) 
 def read_calibration_imu(path: str | os.PathLike, rate: float | None = None,
                          imu_axes: str = "FRD") -> ImuData:
     """An IMU file for calibration: the imucal session CSV (detected by its columns;
-    ``rate`` default 102.4 Hz) or a generic IMU CSV (:func:`strapdown.io.read_imu`)."""
+    ``rate`` default 102.4 Hz) or an IMU record of any format
+    :func:`strapdown.io.load.load_imu` reads."""
     if all(c in _sniff_header(path) for c in IMUCAL_COLUMNS[1:]):
         if imu_axes.upper() != "FRD":
             raise InputError("--imu-axes is not supported for the imucal session format "
                              "(calibration is done in the sensor axes)", file=os.fspath(path))
         return read_session_imu(path, IMUCAL_RATE if rate is None else rate)
-    return read_imu(path, imu_axes=imu_axes)
+    from strapdown.io.load import ImuOptions, load_imu
+    return load_imu(path, ImuOptions(axes=imu_axes))
 
 
 def _sniff_header(path: str | os.PathLike) -> list[str]:

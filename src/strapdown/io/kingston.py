@@ -88,7 +88,7 @@ from strapdown.io.imu_csv import GAP_FACTOR, ImuData
 from strapdown.rotation import quat_from_mat, rph_from_mat
 
 __all__ = ["DEFAULT_ROOT", "IMU_FILE", "INSPVA_FILE", "BESTGPSPOS_FILE", "BESTGPSVEL_FILE",
-           "ODOMETER_FILE", "IMU_AXES", "KingstonDrive", "read_kingston",
+           "ODOMETER_FILE", "IMU_AXES", "KingstonDrive", "read_kingston", "read_kingston_imu",
            "find_static_interval", "spa_to_mat_nb"]
 
 #: Default location of the data set (relative to the working directory).
@@ -259,6 +259,33 @@ def find_static_interval(t: np.ndarray, gyro: np.ndarray, accel: np.ndarray, *,
     return float(t[0]), float(max(t1, t[0]))
 
 
+_IMU_VARIABLES = ["IMU_second", "f.x", "f.y", "f.z", "w.x", "w.y", "w.z"]
+
+
+def _imu_from(imu_raw: dict[str, np.ndarray], path: str) -> ImuData:
+    """The IMU variables of ``f_w_IMSseconds_dt.mat``: RFU -> FRD, GPS seconds of week."""
+    t = imu_raw["IMU_second"]
+    if not np.all(np.diff(t) > 0):
+        k = int(np.argmax(np.diff(t) <= 0))
+        raise InputError(f"IMU_second not strictly increasing at sample {k + 1}", file=path,
+                         column="IMU_second")
+    mat = mat_from_axes(IMU_AXES)
+    gyro = np.column_stack([imu_raw[c] for c in ("w.x", "w.y", "w.z")]) @ mat.T
+    accel = np.column_stack([imu_raw[c] for c in ("f.x", "f.y", "f.z")]) @ mat.T
+    dt = np.diff(t)
+    gi = np.flatnonzero(dt > GAP_FACTOR * np.median(dt))
+    gaps = np.column_stack((t[gi], t[gi + 1])) if gi.size else np.empty((0, 2))
+    return ImuData(t=t, kind="rates", gyro=gyro, accel=accel, source=path, gaps=gaps,
+                   imu_axes=IMU_AXES, time_origin="week")
+
+
+def read_kingston_imu(path: str | os.PathLike) -> ImuData:
+    """The IMU of the Kingston data set from its file ``f_w_IMSseconds_dt.mat`` alone
+    (rates, FRD, ``t`` in GPS seconds of week; as ``read_kingston(...).imu``)."""
+    p = Path(path)
+    return _imu_from(_load(p.parent, p.name, _IMU_VARIABLES), str(p))
+
+
 def read_kingston(root: str | os.PathLike = DEFAULT_ROOT, *, large_sigma: float = 10.0,
                   geoid_undulation: float | None = None) -> KingstonDrive:
     """Read the Kingston 2008 car drive.
@@ -284,7 +311,7 @@ def read_kingston(root: str | os.PathLike = DEFAULT_ROOT, *, large_sigma: float 
         inconsistent lengths.
     """
     root = Path(root)
-    imu_raw = _load(root, IMU_FILE, ["IMU_second", "f.x", "f.y", "f.z", "w.x", "w.y", "w.z"])
+    imu_raw = _load(root, IMU_FILE, _IMU_VARIABLES)
     ins = _load(root, INSPVA_FILE, ["INS_second", "INS_Lat", "INS_Long", "INS_Alt", "INS_vn",
                                     "INS_ve", "INS_vu", "INS_Roll", "INS_Pitch", "INS_Azi"])
     pos = _load(root, BESTGPSPOS_FILE, ["BGP_second", "BGP_Lat", "BGP_Long", "BGP_Alt",
@@ -292,21 +319,7 @@ def read_kingston(root: str | os.PathLike = DEFAULT_ROOT, *, large_sigma: float 
     vel = _load(root, BESTGPSVEL_FILE, ["BGV_second", "BGV_vn", "BGV_ve", "BGV_vu"])
     odo = _load(root, ODOMETER_FILE, ["CarChip_second_1HZ", "CarChip_Speed_1HZ"])
 
-    # IMU: RFU -> FRD.
-    t = imu_raw["IMU_second"]
-    path = str(root / IMU_FILE)
-    if not np.all(np.diff(t) > 0):
-        k = int(np.argmax(np.diff(t) <= 0))
-        raise InputError(f"IMU_second not strictly increasing at sample {k + 1}", file=path,
-                         column="IMU_second")
-    mat = mat_from_axes(IMU_AXES)
-    gyro = np.column_stack([imu_raw[c] for c in ("w.x", "w.y", "w.z")]) @ mat.T
-    accel = np.column_stack([imu_raw[c] for c in ("f.x", "f.y", "f.z")]) @ mat.T
-    dt = np.diff(t)
-    gi = np.flatnonzero(dt > GAP_FACTOR * np.median(dt))
-    gaps = np.column_stack((t[gi], t[gi + 1])) if gi.size else np.empty((0, 2))
-    imu = ImuData(t=t, kind="rates", gyro=gyro, accel=accel, source=path, gaps=gaps,
-                  imu_axes=IMU_AXES)
+    imu = _imu_from(imu_raw, str(root / IMU_FILE))
 
     # Reference trajectory.
     tr = ins["INS_second"]
@@ -340,7 +353,7 @@ def read_kingston(root: str | os.PathLike = DEFAULT_ROOT, *, large_sigma: float 
     _, jg, jr = np.intersect1d(tg, tr, return_indices=True)
     good = ~(stale[jg] | big[jg])
     diff = ins["INS_Alt"][jr] - gnss["alt_msl"].to_numpy()[jg]
-    t0, t1 = find_static_interval(t, gyro, accel)
+    t0, t1 = find_static_interval(imu.t, imu.gyro, imu.accel)
     in_static = (tg[jg] >= t0) & (tg[jg] <= t1) & good
     med = float(np.median(diff[good]))
     spread = {"robust_std": float(1.4826 * np.median(np.abs(diff[good] - med))),

@@ -21,7 +21,8 @@ RTKLIB ``.pos``    --                                    :func:`read_rtklib_pos`
 NMEA 0183          --                                    :func:`read_nmea`
 u-blox UBX         ESF-RAW/ESF-MEAS (:func:`read_ubx_    NAV-PVT (:func:`read_ubx_pvt`)
                    imu`)
-MATLAB ``.mat``    PSINS ``imu``, NaveGo ``imu``         NaveGo ``gnss`` / PSINS
+MATLAB ``.mat``    PSINS ``imu``, NaveGo ``imu``,        NaveGo ``gnss`` / PSINS
+                   Kingston ``f_w_IMSseconds_dt.mat``
                                                          ``avp``, NaveGo ``ref``
 ROS 1/2 bag        ``sensor_msgs/Imu``                   ``NavSatFix`` (+ ``Twist
                                                          Stamped``)
@@ -202,6 +203,9 @@ def _headerless_layout(path: str) -> tuple[int, bool]:
 def _read_mat_imu(path: str, opts: ImuOptions) -> ImuData:
     _refuse_declared(opts, path, "a MATLAB file")
     names = _mat_names(path)
+    if {"IMU_second", "f", "w"} <= set(names):
+        from strapdown.io.kingston import read_kingston_imu
+        return read_kingston_imu(path)
     if "imu" in names and _mat_shape(path, "imu")[1:] in ((7,), (8,)):
         from strapdown.io.psins_mat import read_psins_mat
         got = read_psins_mat(path).imu
