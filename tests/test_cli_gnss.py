@@ -426,3 +426,16 @@ def test_a_failed_run_warns_and_exits_3_unless_allowed(data, tmp_path):
     assert res.exit_code == 0, res.output
     s = json.loads(res.stdout)
     assert s["health"]["status"] != "failed" and s["health"]["resets"] >= 1
+
+
+def test_progress_reports_the_filter_run(data, tmp_path):
+    """The progress callback of the aided run goes through the IMU samples in order."""
+    from strapdown.workflows.navigate import load_navigate_config, run_navigate_aided
+    nav, integ = load_navigate_config(data["config"])
+    calls = []
+    run_navigate_aided(data["imu"], data["init"], data["gnss"], tmp_path / "p.csv", nav, integ,
+                       {}, progress=lambda done, total: calls.append((done, total)))
+    done = [c[0] for c in calls]
+    assert len(calls) >= len(data["gnss_frame"]) - 2
+    assert done == sorted(done) and calls[-1][1] == len(data["t"]) and done[-1] > 0.9 * len(
+        data["t"])

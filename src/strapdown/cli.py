@@ -235,7 +235,7 @@ def navigate(
             if nav_only:
                 raise ValueError(f"{nav_only[0]} is not supported with --gnss (the integration "
                                  "uses the default navigator; only --coning-samples applies)")
-            with JobProgress("INS/GNSS integration"):
+            with JobProgress("INS/GNSS integration") as progress:
                 summary = run_navigate_aided(
                     imu, init, gnss, out, nav_table, integ_table,
                     {"filter": filter_kind.value if filter_kind else None, "states": states,
@@ -243,7 +243,7 @@ def navigate(
                     truth=truth, source=source, odometer_path=odometer,
                     calibration=calibration, time_offset=time_offset,
                     imu_options=imu_options, baro_path=baro, report=report,
-                    gnss_format=gnss_format)
+                    gnss_format=gnss_format, progress=progress.update)
     except (InputError, AlgorithmError, ValueError, OSError, NotImplementedError) as exc:
         _fail(exc)
     health = summary.get("health") or {}

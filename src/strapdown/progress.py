@@ -84,6 +84,15 @@ class JobProgress:
             self._bar.update(self._task, completed=self._done)
             self._show()
 
+    def update(self, done: int, total: int) -> None:
+        """Set the progress to ``done`` of ``total`` units (the ``progress(done, total)``
+        callback of :func:`strapdown.estimation.integration.integrate`)."""
+        if total != self._total:
+            self.total = total
+        self._done = done
+        if self._bar is not None:
+            self._bar.update(self._task, completed=done)
+
     def step(self, stage: str) -> None:
         """Show the current stage after the job's name."""
         if self._bar is not None:

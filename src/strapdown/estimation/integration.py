@@ -428,8 +428,8 @@ def _smf_scale(cfg: IntegrationConfig, m: int) -> float:
 # ----------------------------------------------------------------------------- main
 def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
               config: IntegrationConfig | None = None, baro: pd.DataFrame | None = None,
-              odometer: pd.DataFrame | None = None, zupt: pd.DataFrame | None = None
-              ) -> IntegrationResult:
+              odometer: pd.DataFrame | None = None, zupt: pd.DataFrame | None = None,
+              progress: Any = None) -> IntegrationResult:
     """Loosely coupled INS/GNSS integration (see the module notes for the equations).
 
     Parameters
@@ -453,6 +453,9 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
         point ``config.wheel_lever_arm``, signed), optional ``sigma_speed``
         [m/s] (default ``config.odometer_sigma``). Measurement
         ``z = (C_bn v_n + w_eb_b x l)_x - speed`` (:meth:`ErrorModel.H_body_velocity`).
+    progress
+        Optional callable ``progress(done, total)`` [IMU samples], called after
+        each measurement epoch (e.g. :class:`strapdown.progress.JobProgress`).
     zupt
         Optional zero-velocity epochs: ``t`` [s] at which the vehicle is known
         to stand still (e.g. from :func:`strapdown.estimation.zupt.detect_standstill`),
@@ -478,6 +481,7 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
     run = IntegrationRun(cfg, t, gyro, accel, pva0, filt,
                          _smf_scale(cfg, n) if cfg.filter == "set-membership" else 1.0,
                          gnss=gnss, baro=baro, odometer=odometer, zupt=zupt)
+    run.progress = progress
     # covariance repairs (eigenvalue clipping, each a RuntimeWarning of the filter) are
     # collected and reported once, with their count, in the result's diagnostics
     with warnings.catch_warnings(record=True) as caught:

@@ -77,6 +77,7 @@ class IntegrationRun:
                  odometer=None, zupt=None) -> None:
         self.cfg = cfg
         self.t, self.gyro, self.accel = t, gyro, accel
+        self.progress = None            # callable(done, total) [IMU samples], or None
         t0, t1 = float(t[0]), float(t[-1])
         self.model = model = cfg.error_model()
         self.n = n = model.n
@@ -432,6 +433,8 @@ class IntegrationRun:
                 sm["sens"].append(self.sens.copy() if self.closed else np.zeros(n))
                 self.phi_acc = self.I_n.copy()
             i = j
+            if self.progress is not None:
+                self.progress(k, len(self.t))
         self.predict_to(len(self.t) - 1)
 
 

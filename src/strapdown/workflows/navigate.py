@@ -688,7 +688,7 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
                        imu_options: ImuOptions | None = None,
                        baro_path: str | Path | None = None,
                        report: str | Path | None = None,
-                       gnss_format: str | None = None) -> dict[str, Any]:
+                       gnss_format: str | None = None, progress=None) -> dict[str, Any]:
     """INS/GNSS navigation: read the inputs, run :func:`integrate`, write the outputs.
 
     ``init``: the ``--init`` text; None, ``auto`` or a partial line (empty
@@ -717,7 +717,8 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
     left. ``report``: a folder for the HTML report
     (:func:`strapdown.report.navigation_report.navigation_report`).
 
-    ``gnss_format``: overrides the detection of the GNSS file's format
+    ``progress``: ``progress(done, total)`` over the IMU samples of the filter run
+    (:meth:`strapdown.progress.JobProgress.update`). ``gnss_format``: overrides the detection of the GNSS file's format
     (:data:`strapdown.io.load.GNSS_FORMATS`). ``imu_options``: declarations for the
     IMU file (:class:`ImuOptions`: format options, units, mounting). ``baro_path``:
     barometric heights (:func:`strapdown.io.baro_csv.read_baro`; ``sigma_alt`` default
@@ -796,7 +797,7 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
         # the verdict is in the summary ("health"); the command line reports it once
         warnings.simplefilter("ignore", IntegrationHealthWarning)
         res = integrate((t, dth, dv), gnss, pva, cfg, baro=baro, odometer=odometer,
-                        zupt=zupt)
+                        zupt=zupt, progress=progress)
     if getattr(cfg, "smooth", False):
         smoothed = getattr(res, "smoothed", None)
         if not isinstance(smoothed, pd.DataFrame) or smoothed.empty:
