@@ -45,7 +45,12 @@ files), carry an explicit unit string and are converted once.
 Data types
 ----------
 All are pandas DataFrames indexed by time ``t`` [s] (column names compatible
-with pyins where they overlap):
+with pyins where they overlap), except that the IMU readers return
+:class:`strapdown.io.ImuData` -- contiguous arrays ``t, gyro, accel`` plus the
+kind, source, axes and time scale -- whose :meth:`~strapdown.io.ImuData.to_frame`
+is the DataFrame below and :meth:`~strapdown.io.ImuData.from_frame` its inverse
+(pyins's ``theta_*``/``dv_*`` increment frames too; both ways with
+:mod:`strapdown.io.pyins_frames`):
 
 IMU, rates
     ``gyro_x, gyro_y, gyro_z`` [rad/s], ``accel_x, accel_y, accel_z`` [m/s²]
@@ -87,7 +92,10 @@ motion
     Closed-form motions and segment profiles with exact ideal IMU output;
     GNSS, radar, barometer and odometer simulation.
 io
-    Readers and writers of the CSV formats above, with validation.
+    Readers and writers of the formats above and of the field's own (RTKLIB,
+    NMEA, u-blox UBX, KF-GINS, PSINS, NaveGo, ROS bags, KML/GPX/GeoJSON), found
+    by content (:func:`strapdown.io.load_imu`, :func:`strapdown.io.load_gnss`),
+    with validation; time scales (GPS week, leap seconds, Unix).
 config
     TOML configuration with units (pint), validated against schemas.
 estimation
@@ -98,8 +106,10 @@ analysis
     Studies (errors versus step and method, autonomous compensation), Allan
     deviation, error metrics.
 report
-    Self-contained HTML reports and the standard plots.
+    Self-contained HTML reports (interactive, offline: ``--report DIR``) and the
+    standard plots.
 workflows
-    The jobs behind the command line (navigate, simulate, demo, bench, study).
+    The jobs behind the command line (navigate, simulate, convert, demo, bench,
+    study).
 """
 __version__ = "0.1.0"

@@ -61,3 +61,30 @@ def test_ubx_fixes_to_map_formats(tmp_path, ext):
     res = runner.invoke(app, ["convert", str(WALK / "gnss_1730.ubx"), str(out), "--json"])
     assert res.exit_code == 0, res.output
     assert json.loads(res.stdout)["rows"] == 536 and out.stat().st_size > 10_000
+
+
+def test_kfgins_imu_and_gnss_text_round_trip(tmp_path):
+    """Our IMU increments and GNSS fixes to KF-GINS text and back (printed precision)."""
+    import pandas as pd
+    from strapdown.io.imu_csv import ImuData, write_imu
+    from strapdown.io.gnss_csv import write_gnss
+    from strapdown.io.load import load_imu
+    rng = np.random.default_rng(3)
+    t = 300000.0 + np.arange(400) * 0.005
+    imu = ImuData(t=t, kind="increments", gyro=1e-4 * rng.standard_normal((400, 3)),
+                  accel=np.array([0.0, 0.0, -0.049]) + 1e-4 * rng.standard_normal((400, 3)))
+    write_imu(imu, tmp_path / "imu.csv")
+    res = runner.invoke(app, ["convert", str(tmp_path / "imu.csv"), str(tmp_path / "imu.txt")])
+    assert res.exit_code == 0, res.output
+    back = load_imu(tmp_path / "imu.txt")            # detected: KF-GINS IMU text
+    assert np.allclose(back.t, t, atol=1e-9)
+    assert np.allclose(back.gyro[1:], imu.gyro[1:], rtol=1e-11, atol=1e-20)
+    assert np.allclose(back.accel[1:], imu.accel[1:], rtol=1e-11)
+    fixes = pd.DataFrame({"lat": 30.5 + 1e-5 * np.arange(10), "lon": 114.3, "alt": 20.0,
+                          "sigma_n": 0.5, "sigma_e": 0.5, "sigma_d": 1.0},
+                         index=pd.Index(t[:10] * 0 + 300000.0 + np.arange(10), name="t"))
+    write_gnss(fixes, tmp_path / "g.csv")
+    res = runner.invoke(app, ["convert", str(tmp_path / "g.csv"), str(tmp_path / "g.txt")])
+    assert res.exit_code == 0, res.output
+    g = load_gnss(tmp_path / "g.txt")                # detected: KF-GINS GNSS text
+    assert np.allclose(g["lat"], fixes["lat"], atol=1e-11) and len(g) == 10

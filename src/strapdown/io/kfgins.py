@@ -13,7 +13,7 @@ any run of blanks, tabs or commas (KF-GINS splits on ``", \\t"`` and skips
 empty fields). This reader also skips blank lines and lines starting with
 ``#`` or ``%`` (KF-GINS itself would not).
 
-IMU file (:func:`read_kfgins_imu`)
+IMU file (:func:`read_kfgins_imu`, :func:`write_kfgins_imu`)
     ====  ======================================  =====
     col   content                                 unit
     ====  ======================================  =====
@@ -27,7 +27,7 @@ IMU file (:func:`read_kfgins_imu`)
     Each increment covers the interval ending at its time tag, as in
     :class:`~strapdown.io.imu_csv.ImuData` (row 0 unused: KF-GINS uses the first
     record at ``starttime`` only as the previous epoch).
-GNSS file (:func:`read_kfgins_gnss`)
+GNSS file (:func:`read_kfgins_gnss`, :func:`write_kfgins_gnss`)
     7 fields: SOW [s], latitude, longitude [deg], ellipsoidal height [m], σ
     north, east, down [m]. The loader also reads 13 fields: after the height the
     velocity north, east, down [m/s], then the 3 position σ and 3 velocity σ
@@ -76,6 +76,8 @@ from strapdown.io.trajectory_csv import QUAT_COLUMNS, STATE_COLUMNS
 from strapdown.rotation import quat_from_rph
 
 __all__ = [
+    "write_kfgins_imu",
+    "write_kfgins_gnss",
     "GNSS_FIELDS",
     "IMU_FIELDS",
     "NAV_FIELDS",
@@ -773,3 +775,61 @@ def translate_kfgins_yaml(path: str | os.PathLike) -> dict[str, Any]:
     toml = "\n".join(header + [""] + body) + "\n"
     return {"toml": toml, "init": init, "imu": imu, "gnss": gnss, "start": start, "end": end,
             "unmapped": unmapped, "notes": notes}
+
+
+def _seconds_of_week(t: np.ndarray, origin: str | None, name: str) -> np.ndarray:
+    """Time tags as KF-GINS writes them: GPS seconds of week (``t`` itself when its scale
+    is unknown or already ``"week"``; Unix/GPS-epoch seconds reduced to their week)."""
+    if origin in ("unix", "gps"):
+        since = t - (GPS_EPOCH_UNIX if origin == "unix" else 0.0)
+        return since - np.floor(since[0] / SECONDS_PER_WEEK) * SECONDS_PER_WEEK
+    if t.size and (not np.all(np.isfinite(t)) or t.min() < 0.0):
+        raise InputError("time must be finite and >= 0 s (GPS seconds of week)", file=name,
+                         column="t")
+    return t
+
+
+def write_kfgins_imu(imu: ImuData, path: str | os.PathLike) -> None:
+    """Write an IMU record as a KF-GINS IMU text file (atomic).
+
+    One line per sample after the first: GPS seconds of week, angle increments x, y, z
+    [rad], velocity increments x, y, z [m/s] over the interval ending at that time,
+    FRD axes, blank-separated, ``%.9f`` s and ``%.12e`` increments (rates data are
+    converted with :meth:`ImuData.increments`, the trapezoid rule). The first sample
+    has no increment and is written with zeros, so that the record starts at the
+    same time.
+    """
+    name = os.fspath(path)
+    t, dth, dv = imu.increments()
+    sow = _seconds_of_week(np.asarray(t, dtype=np.float64), imu.time_origin, name)
+    body = np.column_stack([sow, dth, dv])
+    with atomic_text(name, encoding="ascii") as fh:
+        np.savetxt(fh, body, fmt=["%.9f"] + ["%.12e"] * 6, delimiter=" ")
+
+
+def write_kfgins_gnss(gnss: pd.DataFrame, path: str | os.PathLike) -> None:
+    """Write GNSS fixes as a KF-GINS GNSS text file (atomic).
+
+    Seven fields (SOW, lat, lon [deg], h [m], σ N, E, D [m]) or, with velocity and its
+    σ, thirteen (SOW, lat, lon, h, VN, VE, VD, σ N, E, D, σ VN, VE, VD), the layouts
+    :func:`read_kfgins_gnss` reads. Position σ are required.
+    """
+    name = os.fspath(path)
+    need = ["lat", "lon", "alt", "sigma_n", "sigma_e", "sigma_d"]
+    missing = [c for c in need if c not in gnss.columns]
+    if missing:
+        raise InputError(f"cannot write a KF-GINS GNSS file: missing column '{missing[0]}'",
+                         file=name, column=missing[0])
+    vel = [c for c in GNSS_FIELDS[4:7] + GNSS_FIELDS[10:]]
+    cols = (GNSS_FIELDS[1:] if all(c in gnss.columns for c in vel)
+            else ("lat", "lon", "alt", "sigma_n", "sigma_e", "sigma_d"))
+    t = np.asarray(gnss["t"] if "t" in gnss.columns else gnss.index, dtype=np.float64)
+    sow = _seconds_of_week(t, gnss.attrs.get("time_origin"), name)
+    body = np.column_stack([sow] + [np.asarray(gnss[c], dtype=np.float64) for c in cols])
+    if not np.all(np.isfinite(body)):
+        r, j = np.argwhere(~np.isfinite(body))[0]
+        raise InputError(f"non-finite value at t = {float(t[r])!r} s; cannot write",
+                         file=name, column=(("t",) + tuple(cols))[j])
+    fmt = ["%.9f", "%.11f", "%.11f"] + ["%.6f"] * (len(cols) - 2)
+    with atomic_text(name, encoding="ascii") as fh:
+        np.savetxt(fh, body, fmt=fmt, delimiter=" ")

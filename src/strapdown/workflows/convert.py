@@ -8,9 +8,11 @@ the loader of that kind (any format it reads) and written in the format of
 ==============  ===========================================================
 kind            outputs
 ==============  ===========================================================
-IMU             ``.csv`` (:func:`strapdown.io.write_imu`), ``.parquet``
+IMU             ``.csv`` (:func:`strapdown.io.write_imu`), ``.parquet``,
+                ``.txt`` (KF-GINS IMU text, increments)
 GNSS fixes      ``.csv`` (:func:`strapdown.io.write_gnss`), ``.parquet``,
-                ``.kml``, ``.gpx``, ``.geojson``, ``.pos``
+                ``.kml``, ``.gpx``, ``.geojson``, ``.pos``, ``.txt``
+                (KF-GINS GNSS text)
 trajectory      ``.csv`` (:func:`strapdown.io.write_trajectory`),
                 ``.parquet``, ``.kml``, ``.gpx``, ``.geojson``, ``.pos``,
                 ``.nav`` (KF-GINS)
@@ -82,12 +84,15 @@ def run_convert(src: str | Path, dst: str | Path, *, what: str | None = None,
         imu = load_imu(src, imu_options)
         if suffix == ".parquet":
             write_parquet_atomic(imu.to_frame(), dst)
-        elif suffix in (".csv", ".txt", ""):
+        elif suffix == ".txt":
+            from ..io.kfgins import write_kfgins_imu
+            write_kfgins_imu(imu, dst)
+        elif suffix in (".csv", ""):
             from ..io.imu_csv import write_imu
             write_imu(imu, dst)
         else:
             raise OptionError(f"an IMU record cannot be written as '{dst.suffix}': expected "
-                              ".csv or .parquet", "OUT")
+                              ".csv, .parquet or .txt (KF-GINS)", "OUT")
         rows, t = len(imu), imu.t
     else:
         if imu_options is not None and imu_options != ImuOptions():
@@ -95,7 +100,11 @@ def run_convert(src: str | Path, dst: str | Path, *, what: str | None = None,
         frame = load_gnss(src) if kind == "gnss" else load_trajectory(src)
         if "stale" in frame.columns:
             frame = frame.drop(columns="stale")
-        write_solution(frame, dst, name=src.stem, option="OUT")
+        if kind == "gnss" and suffix == ".txt":
+            from ..io.kfgins import write_kfgins_gnss
+            write_kfgins_gnss(frame, dst)
+        else:
+            write_solution(frame, dst, name=src.stem, option="OUT")
         rows, t = len(frame), frame.index.to_numpy(float)
     if rows == 0:
         raise InputError("no rows to convert", file=str(src))
