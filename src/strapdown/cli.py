@@ -113,6 +113,14 @@ TIME_UNIT_HELP = "Unit of the time column: s (default), ms, us, ns."
 MOUNTING_HELP = ("IMU-to-body mounting roll,pitch,yaw [deg] (C_bs = Rz(y) Ry(p) Rx(r)), applied "
                  "after --imu-axes, e.g. 180,0,-90.")
 TAG_HELP = "RTKLIB time-tag file of a raw IMU log (default: <imu>.tag when it exists)."
+# the declarations of an IMU file, shared by the commands that read one
+IMU_AXES_OPTION = typer.Option(None, "--imu-axes", help=AXES_HELP)
+COLUMNS_OPTION = typer.Option(None, "--columns", help=COLUMNS_HELP)
+GYRO_UNIT_OPTION = typer.Option(None, "--gyro-unit", help=GYRO_UNIT_HELP)
+ACCEL_UNIT_OPTION = typer.Option(None, "--accel-unit", help=ACCEL_UNIT_HELP)
+TIME_UNIT_OPTION = typer.Option(None, "--time-unit", help=TIME_UNIT_HELP)
+MOUNTING_OPTION = typer.Option(None, "--mounting", help=MOUNTING_HELP)
+IMU_TAG_OPTION = typer.Option(None, "--imu-tag", help=TAG_HELP)
 
 
 def _imu_options(axes, columns, gyro_unit, accel_unit, time_unit, mounting, tag, topic):
@@ -168,13 +176,13 @@ def navigate(
     coning_samples: Optional[int] = typer.Option(None, "--coning-samples", help="Samples per attitude update N (1-6)."),
     nav_frame: Optional[Frame] = typer.Option(None, "--nav-frame", help="Navigation frame."),
     altitude: Optional[AltitudeMode] = typer.Option(None, "--altitude", help="Vertical channel."),
-    imu_axes: Optional[str] = typer.Option(None, "--imu-axes", help=AXES_HELP),
-    columns: Optional[str] = typer.Option(None, "--columns", help=COLUMNS_HELP),
-    gyro_unit: Optional[str] = typer.Option(None, "--gyro-unit", help=GYRO_UNIT_HELP),
-    accel_unit: Optional[str] = typer.Option(None, "--accel-unit", help=ACCEL_UNIT_HELP),
-    time_unit: Optional[str] = typer.Option(None, "--time-unit", help=TIME_UNIT_HELP),
-    mounting: Optional[str] = typer.Option(None, "--mounting", help=MOUNTING_HELP),
-    imu_tag: Optional[Path] = typer.Option(None, "--imu-tag", help=TAG_HELP),
+    imu_axes: Optional[str] = IMU_AXES_OPTION,
+    columns: Optional[str] = COLUMNS_OPTION,
+    gyro_unit: Optional[str] = GYRO_UNIT_OPTION,
+    accel_unit: Optional[str] = ACCEL_UNIT_OPTION,
+    time_unit: Optional[str] = TIME_UNIT_OPTION,
+    mounting: Optional[str] = MOUNTING_OPTION,
+    imu_tag: Optional[Path] = IMU_TAG_OPTION,
     topic: Optional[str] = typer.Option(None, "--imu-topic", help="ROS topic of the "
                                         "sensor_msgs/Imu messages (default: the only one)."),
     calibration: Optional[Path] = typer.Option(
@@ -469,13 +477,13 @@ def convert(
                                "(KF-GINS), .toml (from a KF-GINS YAML)."),
     what: Optional[str] = typer.Option(None, "--what", help="imu | gnss | trajectory "
                                        "(default: from the content)."),
-    imu_axes: Optional[str] = typer.Option(None, "--imu-axes", help=AXES_HELP),
-    columns: Optional[str] = typer.Option(None, "--columns", help=COLUMNS_HELP),
-    gyro_unit: Optional[str] = typer.Option(None, "--gyro-unit", help=GYRO_UNIT_HELP),
-    accel_unit: Optional[str] = typer.Option(None, "--accel-unit", help=ACCEL_UNIT_HELP),
-    time_unit: Optional[str] = typer.Option(None, "--time-unit", help=TIME_UNIT_HELP),
-    mounting: Optional[str] = typer.Option(None, "--mounting", help=MOUNTING_HELP),
-    imu_tag: Optional[Path] = typer.Option(None, "--imu-tag", help=TAG_HELP),
+    imu_axes: Optional[str] = IMU_AXES_OPTION,
+    columns: Optional[str] = COLUMNS_OPTION,
+    gyro_unit: Optional[str] = GYRO_UNIT_OPTION,
+    accel_unit: Optional[str] = ACCEL_UNIT_OPTION,
+    time_unit: Optional[str] = TIME_UNIT_OPTION,
+    mounting: Optional[str] = MOUNTING_OPTION,
+    imu_tag: Optional[Path] = IMU_TAG_OPTION,
     as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
 ) -> None:
     """Convert between file formats: IMU records, GNSS fixes and trajectories (to map
@@ -555,7 +563,7 @@ def allan(
     file: Path = typer.Argument(..., help="IMU CSV (rates or increments)."),
     rate: Optional[float] = typer.Option(None, "--rate", help="Sample rate [Hz] (default: from t)."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write the log-log plot to this PNG."),
-    imu_axes: Optional[str] = typer.Option(None, "--imu-axes", help=AXES_HELP),
+    imu_axes: Optional[str] = IMU_AXES_OPTION,
     emit_config: Optional[Path] = typer.Option(
         None, "--emit-config", help="Write the filter noise mapped from the fit (an "
         "[integration] table in catalogue units, for navigate --config) to this TOML file."),

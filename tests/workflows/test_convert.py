@@ -88,3 +88,26 @@ def test_kfgins_imu_and_gnss_text_round_trip(tmp_path):
     assert res.exit_code == 0, res.output
     g = load_gnss(tmp_path / "g.txt")                # detected: KF-GINS GNSS text
     assert np.allclose(g["lat"], fixes["lat"], atol=1e-11) and len(g) == 10
+
+
+def test_kfgins_yaml_to_navigate_settings(tmp_path):
+    """A KF-GINS configuration becomes a TOML that navigate loads, and the --init line."""
+    from strapdown.workflows.navigate import load_navigate_config
+    src = tmp_path / "kf-gins.yaml"
+    src.write_text("imupath: imu.txt\ngnsspath: gnss.txt\noutputpath: .\nimudatalen: 7\n"
+                   "imudatarate: 200\nstarttime: 456300\nendtime: -1\n"
+                   "initpos: [30.4447873701, 114.4718632047, 20.899]\n"
+                   "initvel: [0.0, 0.0, 0.0]\ninitatt: [0.854, -2.035, 185.702]\n"
+                   "imunoise:\n  arw: [0.003, 0.003, 0.003]\n  vrw: [0.03, 0.03, 0.03]\n"
+                   "  gbstd: [0.027, 0.027, 0.027]\n  abstd: [15.0, 15.0, 15.0]\n"
+                   "  gsstd: [300.0, 300.0, 300.0]\n  asstd: [300.0, 300.0, 300.0]\n"
+                   "  corrtime: 4.0\nantlever: [0.136, -0.301, -0.184]\n")
+    res = runner.invoke(app, ["convert", str(src), str(tmp_path / "nav.toml"), "--json"])
+    assert res.exit_code == 0, res.output
+    s = json.loads(res.stdout)
+    assert s["init"].startswith("30.4447873701,114.4718632047,20.899")
+    _, integ = load_navigate_config(tmp_path / "nav.toml")
+    assert np.allclose(integ["lever_arm"], [0.136, -0.301, -0.184])
+    assert integ["arw"] == pytest.approx(np.radians(0.003) / 60.0)      # deg/sqrt(h) -> SI
+    res = runner.invoke(app, ["convert", str(src), str(tmp_path / "nav.csv")])
+    assert res.exit_code == 2 and ".toml" in res.output

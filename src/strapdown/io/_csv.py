@@ -566,8 +566,8 @@ def atomic_text(path: str | os.PathLike, encoding: str = "utf-8"):
     """Open a text file for writing that appears under ``path`` only when complete.
 
     The data go to a temporary file in the same folder, flushed and synced, then
-    :func:`os.replace` moves it over ``path``; on any error it is removed and
-    nothing is left. A missing folder is an :class:`InputError` naming the file.
+    :func:`os.replace` moves it over ``path`` and the folder is synced (the rename
+    is durable); on any error the temporary file is removed and nothing is left. A missing folder is an :class:`InputError` naming the file.
     """
     name = os.fspath(path)
     target = Path(name)
@@ -585,6 +585,12 @@ def atomic_text(path: str | os.PathLike, encoding: str = "utf-8"):
         with suppress(OSError):
             os.unlink(tmp)
         raise
+    with suppress(OSError, AttributeError):     # make the rename durable (POSIX)
+        dfd = os.open(directory, os.O_RDONLY)
+        try:
+            os.fsync(dfd)
+        finally:
+            os.close(dfd)
 
 
 def write_csv_atomic(df: pd.DataFrame, path: str | os.PathLike,
@@ -616,11 +622,6 @@ def write_csv_atomic(df: pd.DataFrame, path: str | os.PathLike,
     than :meth:`pandas.DataFrame.to_csv` with a float format); NaN is written
     as ``nan``.
     """
-    name = os.fspath(path)
-    target = Path(name)
-    directory = target.parent if str(target.parent) else Path(".")
-    if not directory.is_dir():
-        raise InputError(f"cannot write: directory '{directory}' does not exist", file=name)
     names = [str(c) for c in df.columns]
     codes, columns = [], []
     for c in df.columns:
@@ -628,31 +629,15 @@ def write_csv_atomic(df: pd.DataFrame, path: str | os.PathLike,
         codes.append(code)
         columns.append(values)
     template = ",".join(codes) + "\n"
-    tmp = directory / f".{target.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp"
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            for line in comments:
-                for part in str(line).splitlines() or [""]:
-                    fh.write(f"# {part}\n" if part else "#\n")
-            fh.write(",".join(_csv_quote(n) for n in names) + "\n")
-            n = len(df)
-            step = 65_536
-            rows = zip(*columns) if columns else iter(())
-            for _ in range(0, n, step):
-                chunk = [template % r for r in itertools.islice(rows, step)]
-                fh.write("".join(chunk))
-                del chunk
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        with suppress(OSError):
-            os.unlink(tmp)
-        raise
-    with suppress(OSError, AttributeError):     # make the rename durable (POSIX)
-        dfd = os.open(directory, os.O_RDONLY)
-        try:
-            os.fsync(dfd)
-        finally:
-            os.close(dfd)
+    with atomic_text(path) as fh:
+        for line in comments:
+            for part in str(line).splitlines() or [""]:
+                fh.write(f"# {part}\n" if part else "#\n")
+        fh.write(",".join(_csv_quote(n) for n in names) + "\n")
+        n = len(df)
+        step = 65_536
+        rows = zip(*columns) if columns else iter(())
+        for _ in range(0, n, step):
+            chunk = [template % r for r in itertools.islice(rows, step)]
+            fh.write("".join(chunk))
+            del chunk

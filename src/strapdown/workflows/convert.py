@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError, OptionError
+from ..io._csv import atomic_text
 from ..io.load import ImuOptions, data_kind, load_gnss, load_imu, load_trajectory
 from ..io.save import write_parquet_atomic, write_solution
 
@@ -38,23 +39,14 @@ __all__ = ["KINDS", "run_convert"]
 KINDS = ("imu", "gnss", "trajectory")
 
 
-def _write_text_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        tmp.write_text(text)
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-
-
 def _convert_yaml(src: Path, dst: Path) -> dict[str, Any]:
     if dst.suffix.lower() != ".toml":
         raise OptionError("a KF-GINS YAML configuration converts to our navigate settings: "
                           "give OUT a .toml name", "OUT")
     from ..io.kfgins import translate_kfgins_yaml
     got = translate_kfgins_yaml(src)
-    _write_text_atomic(dst, got["toml"])
+    with atomic_text(dst) as fh:
+        fh.write(got["toml"])
     return {"kind": "kf-gins yaml", "out": str(dst), "init": got["init"],
             "imu": got.get("imu"), "gnss": got.get("gnss"),
             "unmapped": got.get("unmapped", {}), "notes": got.get("notes", [])}
