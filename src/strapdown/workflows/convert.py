@@ -43,7 +43,7 @@ def _convert_yaml(src: Path, dst: Path) -> dict[str, Any]:
     if dst.suffix.lower() != ".toml":
         raise OptionError("a KF-GINS YAML configuration converts to our navigate settings: "
                           "give OUT a .toml name", "OUT")
-    from ..io.kfgins import translate_kfgins_yaml
+    from ..io.kfgins_yaml import translate_kfgins_yaml
     got = translate_kfgins_yaml(src)
     with atomic_text(dst) as fh:
         fh.write(got["toml"])
