@@ -62,7 +62,8 @@ from strapdown.io.rtklib_pos import read_rtklib_pos
 from strapdown.io.trajectory_csv import (QUAT_COLUMNS, STATE_COLUMNS, TRAJECTORY_COLUMNS,
                                          parse_init, parse_init_partial, read_trajectory,
                                          write_trajectory)
-from strapdown.io.ubx import read_ubx_imu, read_ubx_pvt
+from strapdown.io.ubx import read_ubx_pvt
+from strapdown.io.ubx_esf import read_ubx_imu
 from strapdown.io.nmea import read_nmea
 from strapdown.io.baro_csv import read_baro
 from strapdown.io.load import ImuOptions, load_gnss, load_imu, load_trajectory

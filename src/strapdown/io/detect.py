@@ -41,6 +41,7 @@ import re
 from pathlib import Path
 
 from strapdown.errors import InputError
+from strapdown.io.ubx_frame import SYNC, checksum_ok
 
 __all__ = ["BINARY_FORMATS", "TEXT_FORMATS", "sniff", "sniff_bytes", "describe_binary",
            "first_fields"]
@@ -73,23 +74,16 @@ def _ubx_frame_at(buf: bytes, i: int) -> bool:
     if i + 8 > len(buf):
         return False
     n = buf[i + 4] | (buf[i + 5] << 8)
-    end = i + 6 + n
-    if end + 2 > len(buf):
-        return False
-    a = b = 0
-    for byte in buf[i + 2:end]:
-        a = (a + byte) & 0xFF
-        b = (b + a) & 0xFF
-    return a == buf[end] and b == buf[end + 1]
+    return i + 8 + n <= len(buf) and checksum_ok(buf, i, n)
 
 
 def _has_ubx(buf: bytes) -> bool:
-    i = buf.find(b"\xb5\x62")
+    i = buf.find(SYNC)
     tries = 0
     while i >= 0 and tries < 64:
         if _ubx_frame_at(buf, i):
             return True
-        i = buf.find(b"\xb5\x62", i + 1)
+        i = buf.find(SYNC, i + 1)
         tries += 1
     return False
 

@@ -278,7 +278,7 @@ def load_imu(path: str | os.PathLike, opts: ImuOptions | None = None) -> ImuData
         _refuse_declared(opts, name, "a PSINS log")
         imu = read_psins_imu(name, imu_axes=opts.axes or "RFU")[0]
     elif fmt == "ubx":
-        from strapdown.io.ubx import read_ubx_imu
+        from strapdown.io.ubx_esf import read_ubx_imu
         _refuse_declared(opts, name, "a UBX log")
         imu = read_ubx_imu(name, imu_axes=opts.axes or "FRD")
     elif fmt == "mat":

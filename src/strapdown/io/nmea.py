@@ -110,6 +110,7 @@ import numpy as np
 import pandas as pd
 
 from strapdown.errors import InputError
+from strapdown.io.ubx_frame import checksum_ok
 from strapdown.io.timescale import TIME_ORIGINS, convert_origin, utc_to_gps, week_sow
 
 __all__ = ["DEFAULT_UERE", "KNOT", "read_nmea"]
@@ -157,14 +158,6 @@ def _error(name: str, rec: _Record, message: str, field: str | None = None) -> I
                       column=field)
 
 
-def _ubx_ok(buf: bytes, j: int, n: int) -> bool:
-    """Fletcher-8 checksum of the UBX frame at ``j`` with payload length ``n``."""
-    body = np.frombuffer(buf, dtype=np.uint8, count=4 + n, offset=j + 2).astype(np.int64)
-    ck_a = int(body.sum()) & 0xFF
-    ck_b = int((np.arange(body.size, 0, -1) * body).sum()) & 0xFF
-    return buf[j + 6 + n] == ck_a and buf[j + 7 + n] == ck_b
-
-
 def _scan(buf: bytes, stats: Counter):
     """Yield ``(offset, body)`` of each ``$...`` sentence, skipping whole UBX frames.
 
@@ -197,7 +190,7 @@ def _scan(buf: bytes, stats: Counter):
             stats["truncated_ubx"] = j
             stats["n_truncated"] += 1
             return
-        if _ubx_ok(buf, j, n):
+        if checksum_ok(buf, j, n):
             stats["n_ubx"] += 1
             i = j + 8 + n
         else:
