@@ -7,7 +7,8 @@ import pandas as pd
 from .. import earth
 from .. import rotation as rot
 
-__all__ = ["trajectory_errors", "error_summary"]
+__all__ = ["trajectory_errors", "error_summary", "interpolate_trajectory",
+           "trajectory_quaternions"]
 
 ARCSEC = np.pi / 180 / 3600
 
@@ -50,3 +51,50 @@ def error_summary(err: pd.DataFrame) -> dict[str, float]:
     vel = np.linalg.norm(err[["VN", "VE", "VD"]].to_numpy(), axis=1)
     return {"pos_err_m": float(pos.max()), "vel_err_mps": float(vel.max()),
             "att_err_arcsec": float(err["att_err"].max())}
+
+
+def trajectory_quaternions(frame: pd.DataFrame) -> np.ndarray:
+    """``q_nb`` rows of a trajectory frame (from ``q_*`` or roll/pitch/heading [deg])."""
+    if all(c in frame.columns for c in ("q_w", "q_x", "q_y", "q_z")):
+        return frame[["q_w", "q_x", "q_y", "q_z"]].to_numpy(float)
+    rph = np.radians(frame[["roll", "pitch", "heading"]].to_numpy(float))
+    return np.atleast_2d(rot.quat_from_rph(rph[:, 0], rph[:, 1], rph[:, 2]))
+
+
+def interpolate_trajectory(traj: pd.DataFrame, times) -> pd.DataFrame:
+    """A trajectory (e.g. the truth) at ``times`` inside its span; rows outside are dropped.
+
+    Linear in latitude, longitude (unwrapped), height and velocity; spherical
+    linear (slerp) in attitude, from the ``q_*`` columns or else roll, pitch,
+    heading (Shoemake, "Animating rotation with quaternion curves", SIGGRAPH 1985).
+
+    Parameters
+    ----------
+    traj
+        Trajectory frame indexed by ``t`` (increasing).
+    times
+        Times [s].
+
+    Returns
+    -------
+    DataFrame
+        Index ``t`` (the times inside ``[t_0, t_end]``), ``lat, alt, VN, VE, VD, lon,
+        q_w, q_x, q_y, q_z``.
+    """
+    from scipy.spatial.transform import Slerp
+
+    tt = traj.index.to_numpy(float)
+    times = np.asarray(times, dtype=float)
+    times = times[(times >= tt[0] - 1e-9) & (times <= tt[-1] + 1e-9)]
+    ti = np.clip(times, tt[0], tt[-1])
+    out = {c: np.interp(ti, tt, traj[c].to_numpy(float)) for c in ("lat", "alt", "VN", "VE",
+                                                                   "VD")}
+    out["lon"] = np.interp(ti, tt, np.degrees(np.unwrap(np.radians(traj["lon"].to_numpy(
+        float)))))
+    q = trajectory_quaternions(traj)
+    qi = (np.repeat(q[:1], len(ti), axis=0) if len(tt) == 1
+          else rot.from_scipy(Slerp(tt, rot.to_scipy(q))(ti)))
+    for i, c in enumerate(("q_w", "q_x", "q_y", "q_z")):
+        out[c] = qi[:, i]
+    return pd.DataFrame(out, index=pd.Index(times, name="t"))
+

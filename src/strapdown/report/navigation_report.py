@@ -42,8 +42,8 @@ import pandas as pd
 from scipy.stats import chi2
 
 from .. import earth
-from .. import rotation as rot
-from ..analysis.metrics import ARCSEC, trajectory_errors
+from ..analysis.metrics import (ARCSEC, interpolate_trajectory, trajectory_errors,
+                                trajectory_quaternions)
 from .figures import COLOURS, MAX_POINTS, minmax_indices, stacked, xyz
 from .page import ReportPage, require_plotly
 
@@ -106,14 +106,6 @@ def _by_time(frame: pd.DataFrame | None) -> pd.DataFrame | None:
     return frame.sort_index(kind="stable")
 
 
-def _quaternions(frame: pd.DataFrame) -> np.ndarray:
-    """``q_nb`` rows of a trajectory frame (from ``q_*`` or roll/pitch/heading [deg])."""
-    if all(c in frame.columns for c in ("q_w", "q_x", "q_y", "q_z")):
-        return frame[["q_w", "q_x", "q_y", "q_z"]].to_numpy(float)
-    rph = np.radians(frame[["roll", "pitch", "heading"]].to_numpy(float))
-    return np.atleast_2d(rot.quat_from_rph(rph[:, 0], rph[:, 1], rph[:, 2]))
-
-
 def local_north_east(lat: Any, lon: Any, origin: tuple[float, float, float] | None = None
                      ) -> tuple[np.ndarray, np.ndarray]:
     """North and east [m] of points (degrees) about ``origin = (lat, lon, alt)``.
@@ -133,28 +125,9 @@ def local_north_east(lat: Any, lon: Any, origin: tuple[float, float, float] | No
 
 
 def interpolate_truth(truth: pd.DataFrame, times: Any) -> pd.DataFrame:
-    """A truth trajectory at ``times`` inside its span (rows outside are dropped).
-
-    Linear in latitude, longitude (unwrapped), height and velocity; spherical
-    linear in attitude (``q_*`` columns, else from roll/pitch/heading).
-    """
-    from scipy.spatial.transform import Slerp
-
-    truth = _by_time(truth)
-    tt = truth.index.to_numpy(float)
-    times = np.asarray(times, dtype=float)
-    times = times[(times >= tt[0] - 1e-9) & (times <= tt[-1] + 1e-9)]
-    ti = np.clip(times, tt[0], tt[-1])
-    out = {c: np.interp(ti, tt, truth[c].to_numpy(float)) for c in ("lat", "alt", "VN", "VE",
-                                                                    "VD")}
-    out["lon"] = np.interp(ti, tt, np.degrees(np.unwrap(np.radians(truth["lon"].to_numpy(
-        float)))))
-    q = _quaternions(truth)
-    qi = (np.repeat(q[:1], len(ti), axis=0) if len(tt) == 1
-          else rot.from_scipy(Slerp(tt, rot.to_scipy(q))(ti)))
-    for i, c in enumerate(("q_w", "q_x", "q_y", "q_z")):
-        out[c] = qi[:, i]
-    return pd.DataFrame(out, index=pd.Index(times, name="t"))
+    """A truth trajectory (``t`` index or column) at ``times`` inside its span
+    (:func:`strapdown.analysis.metrics.interpolate_trajectory`)."""
+    return interpolate_trajectory(_by_time(truth), times)
 
 
 def truth_errors(trajectory: pd.DataFrame, truth: pd.DataFrame) -> pd.DataFrame:
@@ -171,7 +144,7 @@ def truth_errors(trajectory: pd.DataFrame, truth: pd.DataFrame) -> pd.DataFrame:
     est = _by_time(trajectory)
     ref = interpolate_truth(truth, est.index.to_numpy(float))
     est = est.loc[ref.index]
-    est = est.assign(**dict(zip(("q_w", "q_x", "q_y", "q_z"), _quaternions(est).T)))
+    est = est.assign(**dict(zip(("q_w", "q_x", "q_y", "q_z"), trajectory_quaternions(est).T)))
     err = trajectory_errors(est, ref)
     deg = ARCSEC * 180.0 / math.pi
     out = err[["north", "east", "down", "VN", "VE", "VD"]].copy()

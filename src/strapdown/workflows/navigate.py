@@ -20,8 +20,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .. import rotation as rot
-from ..analysis.metrics import trajectory_errors
+from ..analysis.metrics import interpolate_trajectory, trajectory_errors
 from ..config import ConfigError, Spec, load_config, validate
 from ..errors import AlgorithmError, InputError
 from ..estimation.health import HealthConfig
@@ -587,28 +586,6 @@ def imu_increments(imu) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return imu.increments()
 
 
-def _slerp_truth(truth: pd.DataFrame, times: np.ndarray) -> pd.DataFrame:
-    """Truth interpolated to ``times``: linear in lat, lon, alt, velocity; slerp in attitude."""
-    from scipy.spatial.transform import Slerp
-
-    tt = truth.index.to_numpy(float)
-    out = {c: np.interp(times, tt, truth[c].to_numpy(float))
-           for c in ("lat", "alt", "VN", "VE", "VD")}
-    lon = np.degrees(np.unwrap(np.radians(truth["lon"].to_numpy(float))))
-    out["lon"] = np.interp(times, tt, lon)
-    if all(c in truth.columns for c in ("q_w", "q_x", "q_y", "q_z")):
-        q = truth[["q_w", "q_x", "q_y", "q_z"]].to_numpy(float)
-    else:
-        q = rot.quat_from_rph(*np.radians(truth[["roll", "pitch", "heading"]].to_numpy(float).T))
-    if len(tt) == 1:
-        qi = np.repeat(q[:1], len(times), axis=0)
-    else:
-        qi = rot.from_scipy(Slerp(tt, rot.to_scipy(q))(times))
-    for i, c in enumerate(("q_w", "q_x", "q_y", "q_z")):
-        out[c] = qi[:, i]
-    return pd.DataFrame(out, index=pd.Index(times, name="t"))
-
-
 def truth_metrics(traj: pd.DataFrame, truth_path: str | Path | pd.DataFrame
                   ) -> dict[str, Any]:
     """RMS and maximum errors of ``traj`` against a truth trajectory (a file of any format
@@ -634,7 +611,7 @@ def truth_metrics(traj: pd.DataFrame, truth_path: str | Path | pd.DataFrame
         raise InputError("truth trajectory does not overlap the output times "
                          f"[{times[0]!r}, {times[-1]!r}] s", file=str(truth_path))
     est = traj[keep]
-    ref = _slerp_truth(truth, np.clip(est.index.to_numpy(float), tt[0], tt[-1]))
+    ref = interpolate_trajectory(truth, np.clip(est.index.to_numpy(float), tt[0], tt[-1]))
     ref.index = est.index
     err = trajectory_errors(est, ref)
     arcsec_deg = 1.0 / 3600.0
