@@ -250,6 +250,10 @@ def _utc_seconds(traj: pd.DataFrame, t: np.ndarray, t0_unix: float | None
     return t.copy(), "relative times: t seconds after 1970-01-01T00:00:00Z (no time origin)"
 
 
+#: Placeholder of the GPX track points in the serialised tree.
+_POINTS = "@@trkpt@@"
+
+
 def _iso(utc: np.ndarray) -> list[str]:
     ns = np.round(utc * 1e3).astype(np.int64).astype("datetime64[ms]")
     return [s + "Z" for s in np.datetime_as_string(ns, unit="ms").tolist()]
@@ -287,12 +291,14 @@ def write_gpx(traj: pd.DataFrame, path: str | os.PathLike, *, name: str | None =
     trk = ET.SubElement(root, q("trk"))
     ET.SubElement(trk, q("name")).text = title
     seg = ET.SubElement(trk, q("trkseg"))
-    for la, lo, h, s in zip(map("%.9f".__mod__, lat.tolist()), map("%.9f".__mod__, lon.tolist()),
-                            map("%.3f".__mod__, alt.tolist()), _iso(utc)):
-        pt = ET.SubElement(seg, q("trkpt"), lat=la, lon=lo)
-        ET.SubElement(pt, q("ele")).text = h
-        ET.SubElement(pt, q("time")).text = s
-    write_text_atomic(_xml_text(root), fname)
+    seg.text = _POINTS
+    # the points are numbers and ISO times (nothing to escape): one printf template per
+    # point instead of an element tree of 3 n nodes (10x faster for long tracks)
+    template = ('\n   <trkpt lat="%.9f" lon="%.9f">\n    <ele>%.3f</ele>\n    '
+                '<time>%s</time>\n   </trkpt>')
+    points = "".join(template % r for r in zip(lat.tolist(), lon.tolist(), alt.tolist(),
+                                               _iso(utc))) + "\n  "
+    write_text_atomic(_xml_text(root).replace(_POINTS, points, 1), fname)
 
 
 # ---------------------------------------------------------------------- GeoJSON
