@@ -345,9 +345,9 @@ def demo(
             result = run_demo(out, seed=DEMO_SEED if seed is None else seed,
                               closed_form=not no_closed_form)
         else:
-            with JobProgress("running the demo flight (the first run compiles the kernels)"):
+            with JobProgress("demo") as progress:
                 result = run_demo(out, seed=DEMO_SEED if seed is None else seed,
-                                  closed_form=not no_closed_form)
+                                  closed_form=not no_closed_form, progress=progress)
     except (InputError, AlgorithmError, ValueError, OSError) as exc:
         _fail(exc)
     if as_json:
@@ -451,8 +451,8 @@ def simulate(
     navigate command (and write the navigate.toml) that matches the scenario."""
     from .workflows.simulate import load_scenario, run_simulate
     try:
-        with JobProgress("simulating"):
-            record = run_simulate(load_scenario(scenario), out)
+        with JobProgress("simulating") as progress:
+            record = run_simulate(load_scenario(scenario), out, progress=progress)
     except (InputError, ValueError, OSError) as exc:
         _fail(exc)
     if as_json:

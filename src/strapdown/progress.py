@@ -37,6 +37,7 @@ class JobProgress:
         self.description = description
         self._total = total
         self._done = 0
+        self._in_stage = False
         self._enabled = sys.stderr.isatty() if enabled is None else enabled
         self._bar = None
         self._task = None
@@ -92,6 +93,15 @@ class JobProgress:
         self._done = done
         if self._bar is not None:
             self._bar.update(self._task, completed=done)
+
+    def stage(self, name: str | None) -> None:
+        """Complete the current stage (one unit) and start ``name`` (None: the last one is
+        done). For jobs whose total is their number of stages."""
+        if self._in_stage:
+            self(1)
+        self._in_stage = name is not None
+        if name is not None:
+            self.step(name)
 
     def step(self, stage: str) -> None:
         """Show the current stage after the job's name."""

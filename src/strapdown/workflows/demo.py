@@ -301,8 +301,14 @@ class FlightRun:
         return self.scenario.profile.trajectory(np.asarray(t, float))
 
 
+def _stage(progress, name: str | None) -> None:
+    """:meth:`JobProgress.stage` of ``progress`` if there is one."""
+    if progress is not None:
+        progress.stage(name)
+
+
 def run_flight(seed: int = DEMO_SEED, filters: tuple[str, ...] = ("adaptive", "kf"),
-               states: int = 21) -> FlightRun:
+               states: int = 21, progress=None) -> FlightRun:
     """Simulate the demo flight and run the INS/GNSS integration with each filter.
 
     Parameters
@@ -313,12 +319,15 @@ def run_flight(seed: int = DEMO_SEED, filters: tuple[str, ...] = ("adaptive", "k
         :class:`IntegrationConfig` filter names; the first is the main one.
     states
         15 or 21 error states.
+    progress
+        Optional :class:`strapdown.progress.JobProgress` (one step per stage).
 
     Returns
     -------
     FlightRun
     """
     tic = time.perf_counter()
+    _stage(progress, "simulating the flight")
     sc = demo_scenario(seed)
     t = sc.profile.sample_times(sc.run["rate"])
     truth = sc.profile.trajectory(t)
@@ -337,8 +346,10 @@ def run_flight(seed: int = DEMO_SEED, filters: tuple[str, ...] = ("adaptive", "k
                                       gnss.index.to_numpy(float))
     del truth, ideal
     seconds = time.perf_counter() - tic
-    results = {f: integrate((t, g, a), gnss, pva0, integration_config(f, states))
-               for f in filters}
+    results = {}
+    for f in filters:
+        _stage(progress, f"{f} filter")
+        results[f] = integrate((t, g, a), gnss, pva0, integration_config(f, states))
     return FlightRun(sc, (t, g, a), gnss, pva0, drawn, truth_sensor, results, seconds)
 
 
@@ -584,7 +595,7 @@ def _segments_table(run: FlightRun) -> pd.DataFrame:
 
 
 def run_demo(out: str | Path | None = None, seed: int = DEMO_SEED, closed_form: bool = True,
-             progress: bool = False) -> dict[str, Any]:
+             progress=None) -> dict[str, Any]:
     """Run the demo flight (and the closed-form table); optionally write the files and report.
 
     Parameters
@@ -596,7 +607,9 @@ def run_demo(out: str | Path | None = None, seed: int = DEMO_SEED, closed_form: 
     closed_form
         Also run :func:`run_closed_form` (about a second after compilation).
     progress
-        Unused (kept for the command line); the job takes seconds.
+        Optional :class:`strapdown.progress.JobProgress`: a bar over the stages
+        (flight, each filter, closed-form table, outputs; the first run also
+        compiles the numba kernels, a minute or more).
 
     Returns
     -------
@@ -606,13 +619,19 @@ def run_demo(out: str | Path | None = None, seed: int = DEMO_SEED, closed_form: 
         written), ``seconds`` (wall time), ``version``.
     """
     tic = time.perf_counter()
-    run = run_flight(seed)
+    if progress is not None:
+        progress.total = 3 + bool(closed_form) + (out is not None)
+    run = run_flight(seed, progress=progress)
     summaries = [flight_summary(run, f) for f in run.results]
+    if closed_form:
+        _stage(progress, "closed-form table")
     rows, coning = run_closed_form() if closed_form else ([], {})
     result: dict[str, Any] = {"summary": summaries[0], "comparison": summaries[1:],
                               "closed_form": rows, "files": [], "version": __version__}
     if out is not None:
+        _stage(progress, "writing the outputs")
         result["files"] = write_outputs(Path(out), run, summaries, rows, coning)
+    _stage(progress, None)
     result["seconds"] = time.perf_counter() - tic
     return result
 

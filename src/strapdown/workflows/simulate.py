@@ -149,8 +149,17 @@ def _write(df: pd.DataFrame, path: Path, fmt: str, writer) -> Path:
     return path
 
 
-def run_simulate(scenario: Scenario, out: str | Path) -> dict[str, Any]:
-    """Simulate the scenario and write its files to ``out``; return the record."""
+def run_simulate(scenario: Scenario, out: str | Path, progress=None) -> dict[str, Any]:
+    """Simulate the scenario and write its files to ``out``; return the record.
+
+    ``progress``: optional :class:`strapdown.progress.JobProgress` (a bar over the
+    stages: truth, ideal IMU, its files, sensor errors, aiding)."""
+    def stage(name: str | None) -> None:
+        if progress is not None:
+            progress.stage(name)
+
+    if progress is not None:
+        progress.total = 5             # the stage() calls below
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     rate = scenario.run["rate"]
@@ -159,27 +168,33 @@ def run_simulate(scenario: Scenario, out: str | Path) -> dict[str, Any]:
     profile = scenario.profile
     t = profile.sample_times(rate)
     rng = scenario.generators()
+    stage("truth trajectory")
     truth = profile.trajectory(t)
     gravity = scenario.run["gravity"]
+    stage("ideal IMU")
     ideal = (profile.imu_increments(t, gravity=gravity) if kind == "increments"
              else profile.imu_rates(t, gravity=gravity))
     cols = list(ideal.columns)
     g_ideal = np.ascontiguousarray(ideal[cols[:3]].to_numpy())
     a_ideal = np.ascontiguousarray(ideal[cols[3:6]].to_numpy())
     files = {}
+    stage("writing truth and ideal IMU")
     files["truth"] = _write(truth, out / "truth.csv", fmt, write_trajectory)
     files["imu_ideal"] = _write(ideal, out / "imu_ideal.csv", fmt,
                                 lambda df, p: write_imu(ImuData.from_frame(df), p))
+    stage("sensor errors")
     if scenario.imu_model is not None:
         g, a = scenario.imu_model.apply(t, g_ideal, a_ideal, kind=kind, rng=rng["imu"])
         measured = pd.DataFrame(np.hstack([g, a]), index=ideal.index, columns=cols)
         files["imu"] = _write(measured, out / "imu.csv", fmt,
                               lambda df, p: write_imu(ImuData.from_frame(df), p))
+    stage("aiding sensors")
     if scenario.aiding:
         aiding = simulate_aiding(truth, scenario.aiding, {k: rng[k] for k in scenario.aiding})
         for name, df in aiding.items():
             writer = write_gnss if name == "gnss" else _write_table
             files[name] = _write(df, out / f"{name}.csv", fmt, writer)
+    stage(None)
     record = scenario.describe()
     record["files"] = {k: {"path": p.name, "sha256": _sha256(p)} for k, p in files.items()}
     record["samples"] = int(len(t))
