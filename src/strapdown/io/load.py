@@ -24,8 +24,9 @@ u-blox UBX         ESF-RAW/ESF-MEAS (:func:`read_ubx_    NAV-PVT (:func:`read_ub
 MATLAB ``.mat``    PSINS ``imu``, NaveGo ``imu``,        NaveGo ``gnss`` / PSINS
                    Kingston ``f_w_IMSseconds_dt.mat``
                                                          ``avp``, NaveGo ``ref``
-ROS 1/2 bag        ``sensor_msgs/Imu``                   ``NavSatFix`` (+ ``Twist
-                                                         Stamped``)
+ROS 1/2 bag        ``sensor_msgs/Imu``                   ``NavSatFix`` (+ the velocity of
+                                                         the bag's only ``TwistStamped``
+                                                         topic)
 =================  ====================================  ==============================
 
 The options of :class:`ImuOptions` declare what a file cannot say itself:
@@ -343,8 +344,11 @@ def load_gnss(path: str | os.PathLike, *, fmt: str | None = None, topic: str | N
         from strapdown.io.kfgins import read_kfgins_gnss
         return read_kfgins_gnss(name)
     if fmt in ("rosbag1", "rosbag2"):
-        from strapdown.io.rosbag import read_rosbag_gnss
-        return read_rosbag_gnss(name, topic)
+        from strapdown.io.rosbag import TWIST_TYPES, list_rosbag_topics, read_rosbag_gnss
+        twists = [k for k, v in list_rosbag_topics(name).items() if v in TWIST_TYPES]
+        # the velocity of the only twist topic, if there is one (several: none is guessed)
+        return read_rosbag_gnss(name, topic, velocity_topic="auto" if len(twists) == 1
+                                else None)
     if fmt == "mat":
         from strapdown.io.navego_mat import read_navego_mat
         gnss = read_navego_mat(name).gnss
