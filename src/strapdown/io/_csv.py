@@ -135,11 +135,11 @@ class CsvTable:
             raise InputError("is a directory; expected a CSV file", file=name) from None
         except OSError as exc:
             raise InputError(f"cannot read file: {exc.strerror or exc}", file=name) from None
-        from strapdown.io.detect import describe_binary, sniff_bytes
+        from strapdown.io.detect import BINARY_FORMATS, describe_binary, sniff_bytes
         fmt = sniff_bytes(buf[:65536], Path(name).name)
         if fmt == "parquet":
             buf = _parquet_as_csv(name, buf)
-        elif fmt in ("ubx", "mat", "mat73", "hdf5", "rosbag1", "rosbag2", "binary"):
+        elif fmt in BINARY_FORMATS:
             raise InputError(f"{describe_binary(fmt)}, not CSV text; expected a CSV file "
                              "here", file=name)
         off0 = len(_BOM) if buf.startswith(_BOM) else 0

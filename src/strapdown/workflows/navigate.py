@@ -410,11 +410,6 @@ def sensor_noise_kwargs(table: Mapping[str, Any], source: str | None = None,
     return kw
 
 
-def _gnss_line_error(path: str | Path, row: int, column: str, message: str) -> InputError:
-    table = CsvTable.open(path)
-    return table.error(message, row=row, column=column)
-
-
 def _on_imu_time_scale(gnss: pd.DataFrame, imu_origin: str | None, imu_week: int | None
                        ) -> tuple[pd.DataFrame, str | None]:
     """GNSS time tags on the IMU's time scale when both scales are known and differ
