@@ -105,9 +105,153 @@ def test_recorded_imucal_session(tmp_path):
              tmp_path / "cal.toml")
     assert r.exit_code == 0, r.output
     assert "static | |f| - g | max [m/s^2]" in r.output
+    # issue 15: the file has no time column, so apply needs --rate (no silent 102.4 Hz)
     r = _run("calibrate", "apply", "--imu", CSV, "--calibration", tmp_path / "cal.toml",
-             "--out", tmp_path / "fixed.csv", "--json")
+             "--out", tmp_path / "fixed.csv")
+    assert r.exit_code == 2 and "--rate" in r.output and "\n" not in r.output.strip()
+    assert not (tmp_path / "fixed.csv").exists()
+    for rate in (102.4, 204.8):
+        r = _run("calibrate", "apply", "--imu", CSV, "--calibration", tmp_path / "cal.toml",
+                 "--out", tmp_path / "fixed.csv", "--rate", rate, "--json")
+        assert r.exit_code == 0, r.output
+        fixed = read_imu(tmp_path / "fixed.csv")
+        assert len(fixed) == 10376
+        assert fixed.t[1] == pytest.approx(1 / rate)
+
+
+def _imucal_equations(g=9.81):
+    """imucal's FerrarisCalibration accelerometer equations (Ferraris et al. 1995, eq.
+    19-23, as imucal computes them), by hand from the raw CSV: b = diag(U_p + U_n) / 2,
+    K R = (U_p - U_n) / (2 g), columns = the x, y, z up positions."""
+    import pandas as pd
+    raw = pd.read_csv(CSV)[["acc_x", "acc_y", "acc_z"]].to_numpy()
+    doc = json.loads(LIST.read_text())
+    m = {k: raw[v["start"]:v["end"]].mean(axis=0) for k, v in doc.items()}
+    Up = np.column_stack([m["x_p"], m["y_p"], m["z_p"]])
+    Un = np.column_stack([m["x_a"], m["y_a"], m["z_a"]])
+    return (Up - Un) / (2 * g), np.diagonal((Up + Un) / 2)
+
+
+@need_data
+def test_recorded_session_methods_and_imucal_equations():
+    out = {}
+    for method in ("pairs", "lsq"):
+        r = _run("calibrate", "session", "--imu", CSV, "--segments", LIST, "--method", method,
+                 "--json")
+        assert r.exit_code == 0, r.output
+        out[method] = json.loads(r.stdout)
+    K, b = _imucal_equations()
+    pairs = out["pairs"]["accel"]
+    np.testing.assert_allclose(pairs["matrix"], K, atol=1e-12)
+    np.testing.assert_allclose(pairs["bias"], b, atol=1e-12)
+    # every coefficient has its sigma (K 9, b 3), all positive
+    sig = pairs["sigma"]
+    assert all(sig[f"K_{a}{c}"] > 0 for a in "xyz" for c in "xyz")
+    assert all(sig[f"b_{a}"] > 0 for a in "xyz")
+    res = {m: max(o["checks"]["static_abs_f_error_calibrated_m_s2"]) for m, o in out.items()}
+    # imucal's own result on this session: |f| - g 0.0016 m/s^2; lsq averages each bias over
+    # the three pairs and is an order of magnitude worse: pairs is the default
+    assert res["pairs"] < 0.0016 and res["lsq"] > 10 * res["pairs"], res
+    assert out["pairs"]["accel_method"] == "pairs"
+    r = _run("calibrate", "session", "--imu", CSV, "--segments", LIST, "--json")
+    assert json.loads(r.stdout)["accel"]["matrix"] == pairs["matrix"]
+    r = _run("calibrate", "session", "--imu", CSV, "--segments", LIST, "--method", "norm")
+    assert r.exit_code == 2 and "needs at least 9 static poses" in r.output
+    r = _run("calibrate", "session", "--imu", CSV, "--segments", LIST, "--method", "best")
+    assert r.exit_code == 2 and "--method" in r.output
+
+
+@need_data
+def test_recorded_annotated_session_in_counts(tmp_path):
+    from test_session import write_annotated
+    p = tmp_path / "annotated.csv"
+    write_annotated(p, acc_scale=2048 / 9.80665, gyr_scale=16.4)
+    r = _run("calibrate", "session", "--imu", p, "--json")
+    # counts read as m/s^2: rejected with a hint at --accel-unit, not a misfit
+    assert r.exit_code == 2 and "--accel-unit" in r.output and "|f| = 2091 (median)" in r.output
+    r = _run("calibrate", "session", "--imu", p, "--accel-unit", "counts:2048/g",
+             "--gyro-unit", "counts:16.4/(deg/s)", "--json")
     assert r.exit_code == 0, r.output
-    fixed = read_imu(tmp_path / "fixed.csv")
-    assert len(fixed) == 10376
-    assert fixed.t[1] == pytest.approx(1 / 102.4)
+    got = json.loads(r.stdout)
+    assert got["segments"].endswith("(part labels)")
+    ref = json.loads(_run("calibrate", "session", "--imu", CSV, "--segments", LIST,
+                          "--json").stdout)
+    for tri in ("accel", "gyro"):
+        np.testing.assert_allclose(got[tri]["matrix"], ref[tri]["matrix"], atol=1e-9)
+        np.testing.assert_allclose(got[tri]["bias"], ref[tri]["bias"], atol=1e-9)
+
+
+@need_data
+def test_accel_only_without_rotations(tmp_path):
+    doc = {k: v for k, v in json.loads(LIST.read_text()).items() if not k.endswith("rot")}
+    seg = tmp_path / "statics.json"
+    seg.write_text(json.dumps(doc))
+    r = _run("calibrate", "accel", "--imu", CSV, "--segments", seg, "--out",
+             tmp_path / "a.toml", "--json")
+    assert r.exit_code == 0, r.output
+    K, b = _imucal_equations()
+    cal = load_calibration(tmp_path / "a.toml")
+    assert cal.gyro is None
+    np.testing.assert_allclose(cal.accel.matrix, K, atol=1e-12)
+    np.testing.assert_allclose(cal.accel.bias, b, atol=1e-12)
+    r = _run("calibrate", "session", "--imu", CSV, "--segments", seg)
+    assert r.exit_code == 2 and "no rotation or rate segments" in r.output
+
+
+@need_data
+def test_wrong_rate_hint():
+    r = _run("calibrate", "session", "--imu", CSV, "--segments", LIST, "--rate", 51.2)
+    assert r.exit_code == 2
+    import re
+    m = re.search(r"integrates to (-?[\d.]+) deg.*wrong \(--rate\), ([\d.]+) Hz would make "
+                  "it 360 deg", r.output.replace("\n", " "))
+    assert m, r.output
+    angle, suggested = abs(float(m.group(1))), float(m.group(2))
+    assert suggested == pytest.approx(51.2 * angle / 360, rel=1e-3)
+    assert suggested == pytest.approx(102.4, rel=0.05)          # the true rate (K ~ 3 %)
+
+
+@need_data
+def test_mislabelled_pose_listed(tmp_path):
+    doc = json.loads(LIST.read_text())
+    x = doc["x_p"]
+    mid = (x["start"] + x["end"]) // 2
+    segs = [{"name": "x_p", "kind": "static", "start": x["start"], "stop": mid,
+             "orientation": "x_up"},
+            {"name": "x_p2", "kind": "static", "start": mid, "stop": x["end"],
+             "orientation": "y_up"}]                               # wrong label
+    for name in ("x_a", "y_p", "y_a", "z_p", "z_a"):
+        segs.append({"name": name, "kind": "static", "start": doc[name]["start"],
+                     "stop": doc[name]["end"], "orientation": name})
+    p = tmp_path / "seg.json"
+    p.write_text(json.dumps(segs))
+    r = _run("calibrate", "accel", "--imu", CSV, "--segments", p, "--json")
+    assert r.exit_code == 0, r.output
+    rej = json.loads(r.stdout)["rejected_poses"]
+    assert [(x["index"], x["name"]) for x in rej] == [(1, "x_p2")]
+    assert "wrong label" in rej[0]["reason"] and "+y" in rej[0]["reason"]
+    r = _run("calibrate", "accel", "--imu", CSV, "--segments", p)
+    assert "rejected pose #1 x_p2: orientation label says up = +y" in " ".join(r.output.split())
+    r = _run("calibrate", "accel", "--imu", CSV, "--segments", LIST, "--json")
+    assert json.loads(r.stdout)["rejected_poses"] == []
+
+
+def test_generic_csv_declared_units(session, tmp_path):
+    d = session
+    imu = read_imu(d / "imu.csv")
+    with open(tmp_path / "g.csv", "w") as fh:
+        fh.write("t,gyro_x,gyro_y,gyro_z,accel_x,accel_y,accel_z\n")
+        for t, w, f in zip(imu.t, imu.gyro * 180 / math.pi * 131, imu.accel / 9.80665):
+            fh.write(f"{float(t)!r}," + ",".join(repr(float(v)) for v in (*w, *f)) + "\n")
+    r = _run("calibrate", "session", "--imu", tmp_path / "g.csv", "--segments",
+             d / "segments.json", "--accel-unit", "g", "--gyro-unit", "counts:131/(deg/s)",
+             "--json")
+    assert r.exit_code == 0, r.output
+    ref = json.loads(_run("calibrate", "session", "--imu", d / "imu.csv", "--segments",
+                          d / "segments.json", "--json").stdout)
+    got = json.loads(r.stdout)
+    np.testing.assert_allclose(got["accel"]["bias"], ref["accel"]["bias"], atol=1e-9)
+    np.testing.assert_allclose(got["gyro"]["matrix"], ref["gyro"]["matrix"], atol=1e-9)
+    r = _run("calibrate", "session", "--imu", tmp_path / "g.csv", "--segments",
+             d / "segments.json", "--gyro-unit", "counts:x/(deg/s)")
+    assert r.exit_code == 2 and "option '--gyro-unit'" in r.output

@@ -884,12 +884,14 @@ def study_damping(
     console.print(result["steady_tilt"].to_string(index=False))
 
 
-def _calibrate(what: str, imu: Path, segments: Path, lat: Optional[float], alt: float,
-               out: Optional[Path], rate: Optional[float], as_json: bool,
-               report: Optional[Path] = None) -> None:
+def _calibrate(what: str, imu: Path, segments: Optional[Path], lat: Optional[float],
+               alt: float, out: Optional[Path], rate: Optional[float], as_json: bool,
+               report: Optional[Path] = None, method: str = "pairs",
+               accel_unit: Optional[str] = None, gyro_unit: Optional[str] = None) -> None:
     from .workflows.calibrate import run_calibrate
     try:
-        summary = run_calibrate(what, imu, segments, out, lat=lat, alt=alt, rate=rate)
+        summary = run_calibrate(what, imu, segments, out, lat=lat, alt=alt, rate=rate,
+                                method=method, accel_unit=accel_unit, gyro_unit=gyro_unit)
         if report is not None:
             from .report.command_reports import calibration_report
             summary["report"] = str(calibration_report(report, summary))
@@ -899,8 +901,12 @@ def _calibrate(what: str, imu: Path, segments: Path, lat: Optional[float], alt: 
         _emit_json(summary)
         return
     import numpy as np
-    console.print(f"{summary['samples']} samples, g = {summary['gravity_m_s2']:.5f} m/s^2 "
-                  f"({summary['gravity_source']})", markup=False)
+    console.print(f"{summary['samples']} samples at {summary['rate_hz']:.6g} Hz "
+                  f"({summary['rate_source']}), g = {summary['gravity_m_s2']:.5f} m/s^2 "
+                  f"({summary['gravity_source']}), accelerometer method "
+                  f"{summary['accel_method']}", markup=False)
+    for r in summary["rejected_poses"]:
+        console.print(f"rejected pose #{r['index']} {r['name']}: {r['reason']}", markup=False)
     for name, unit, scale in (("accel", "mg", 1e3 / 9.80665), ("gyro", "deg/h",
                                                                180 / np.pi * 3600)):
         if name not in summary:
@@ -915,6 +921,10 @@ def _calibrate(what: str, imu: Path, segments: Path, lat: Optional[float], alt: 
                           f"{sig.get(f'b_{a}', 0) * scale:.3f} {unit}")
     c = summary["checks"]
     if "static_abs_f_error_calibrated_m_s2" in c:
+        console.print("static | |f| - g | per pose [m/s^2] raw -> calibrated: " + ", ".join(
+            f"{n} {r:.4f} -> {k:.4f}" for n, r, k in zip(
+                c["static_names"], c["static_abs_f_error_raw_m_s2"],
+                c["static_abs_f_error_calibrated_m_s2"])), markup=False)
         console.print("static | |f| - g | max [m/s^2]: raw "
                       f"{max(c['static_abs_f_error_raw_m_s2']):.4f}, calibrated "
                       f"{max(c['static_abs_f_error_calibrated_m_s2']):.4f}", markup=False)
@@ -922,12 +932,17 @@ def _calibrate(what: str, imu: Path, segments: Path, lat: Optional[float], alt: 
         console.print("turn angle error max [deg]: raw "
                       f"{max(c['rotation_angle_error_raw_deg']):.3f}, calibrated "
                       f"{max(c['rotation_angle_error_calibrated_deg']):.3f}", markup=False)
+    if "gyro" in summary:
+        console.print(f"Earth rate: {summary['earth_rate']}", markup=False)
     if out is not None:
         console.print(f"written {out}")
 
 
 _IMU_HELP = ("IMU CSV: generic rates (t, gyro_*, accel_*) or the imucal session CSV "
-             "(n_samples, gyr_* [deg/s], acc_* [m/s^2]).")
+             "(n_samples, gyr_* [deg/s], acc_* [m/s^2]; or imucal's annotated form with a "
+             "'part' column, whose labels give the segments).")
+_UNIT_HELP = ("Declared {q} unit: {ex}, or raw counts as counts:N/unit (e.g. {counts}); "
+              "default {default}.")
 _SEG_HELP = ("Segments JSON: imucal form {x_p: {start, end}, ..., x_rot: ...} or a list of "
              "{name, kind: static|rotation|rate, start, stop, ...}.")
 
@@ -937,19 +952,35 @@ def _calibrate_command(what: str, doc: str) -> None:
 
     def command(
         imu: Path = typer.Option(..., "--imu", help=_IMU_HELP),
-        segments: Path = typer.Option(..., "--segments", help=_SEG_HELP),
+        segments: Optional[Path] = typer.Option(
+            None, "--segments", help=_SEG_HELP + " Not needed for an annotated imucal "
+            "session (part column)."),
         lat: Optional[float] = typer.Option(None, "--lat", help="Site latitude [deg] for the "
                                             "normal gravity (default: g = 9.81 m/s^2)."),
         alt: float = typer.Option(0.0, "--alt", help="Site height [m]."),
         out: Optional[Path] = typer.Option(None, "--out", help="Calibration TOML to write."),
         rate: Optional[float] = typer.Option(None, "--rate", help="Sampling rate of the "
-                                             "imucal CSV [Hz] (default 102.4)."),
+                                             "imucal CSV [Hz] (it has no time column; "
+                                             "default 102.4, reported as assumed)."),
+        method: str = typer.Option("pairs", "--method", help="Accelerometer method: pairs "
+                                   "(opposite positions, imucal's Ferraris equations; "
+                                   "default: best static residual), lsq (least squares, "
+                                   ">= 6 poses), norm (orientation-free, >= 9 poses)."),
+        accel_unit: Optional[str] = typer.Option(
+            None, "--accel-unit", help=_UNIT_HELP.format(q="accelerometer", ex="g, m/s^2",
+                                                         counts="counts:16384/g",
+                                                         default="m/s^2")),
+        gyro_unit: Optional[str] = typer.Option(
+            None, "--gyro-unit", help=_UNIT_HELP.format(q="gyro", ex="deg/s, rad/s",
+                                                        counts="counts:131/(deg/s)",
+                                                        default="deg/s (imucal), rad/s")),
         report: Optional[Path] = typer.Option(
             None, "--report", help="Write an interactive HTML report to DIR/index.html "
             "(needs plotly: strapdown[report])."),
         as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
     ) -> None:
-        _calibrate(what, imu, segments, lat, alt, out, rate, as_json, report)
+        _calibrate(what, imu, segments, lat, alt, out, rate, as_json, report, method,
+                   accel_unit, gyro_unit)
 
     command.__doc__ = doc
     calibrate_app.command(what)(command)
@@ -970,14 +1001,24 @@ def calibrate_apply_cmd(
     imu: Path = typer.Option(..., "--imu", help=_IMU_HELP),
     calibration: Path = typer.Option(..., "--calibration", help="Calibration TOML."),
     out: Path = typer.Option(..., "--out", help="Corrected IMU CSV (generic format)."),
-    rate: Optional[float] = typer.Option(None, "--rate", help="imucal CSV rate [Hz]."),
+    rate: Optional[float] = typer.Option(None, "--rate", help="Sampling rate [Hz] of a file "
+                                         "without time column (imucal CSV): required there."),
     imu_axes: str = typer.Option("FRD", "--imu-axes", help="Sensor axes of a generic file."),
+    accel_unit: Optional[str] = typer.Option(
+        None, "--accel-unit", help=_UNIT_HELP.format(q="accelerometer", ex="g, m/s^2",
+                                                     counts="counts:16384/g",
+                                                     default="m/s^2")),
+    gyro_unit: Optional[str] = typer.Option(
+        None, "--gyro-unit", help=_UNIT_HELP.format(q="gyro", ex="deg/s, rad/s",
+                                                    counts="counts:131/(deg/s)",
+                                                    default="deg/s (imucal), rad/s")),
     as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
 ) -> None:
     """Correct an IMU file with a calibration (x = K^-1 (u - b - G f)) and write it."""
     from .workflows.calibrate import run_apply
     try:
-        summary = run_apply(imu, calibration, out, rate=rate, imu_axes=imu_axes)
+        summary = run_apply(imu, calibration, out, rate=rate, imu_axes=imu_axes,
+                            accel_unit=accel_unit, gyro_unit=gyro_unit)
     except (InputError, AlgorithmError, ValueError, OSError) as exc:
         _fail(exc)
     if as_json:

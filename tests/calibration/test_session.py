@@ -241,3 +241,112 @@ def test_recorded_session_calibrated_beats_raw():
     # plausible MEMS coefficients: scale factors within 5 %, biases below 1 deg/s
     assert np.all(np.abs(np.diagonal(cal.gyro.matrix) - 1) < 0.05)
     assert np.all(np.abs(cal.gyro.bias) < 1 * D2R)
+
+
+# ----------------------------------------------------------------------------- issue 15
+from strapdown.calibration.session import (EARTH_RATE, parse_declared_unit,  # noqa: E402
+                                           read_session)
+
+
+def write_annotated(path: Path, restart: bool = False, acc_scale: float = 1.0,
+                    gyr_scale: float = 1.0) -> dict:
+    """The recorded session in imucal's annotated form (``ferraris_regions_from_df``
+    input): ``part, samples, acc_*, gyr_*``, the parts in alphabetical order (as pandas'
+    groupby writes them), optionally counters restarting per part and scaled to counts."""
+    import pandas as pd
+    raw = pd.read_csv(CSV)
+    doc = json.loads(LIST.read_text())
+    rows = []
+    for name in sorted(doc):
+        r = doc[name]
+        part = raw.iloc[r["start"]:r["end"]].copy()
+        part.insert(0, "part", name)
+        part["samples"] = np.arange(len(part)) if restart else part["n_samples"]
+        rows.append(part)
+    df = pd.concat(rows)
+    for c in ("acc_x", "acc_y", "acc_z"):
+        df[c] = df[c] * acc_scale
+    for c in ("gyr_x", "gyr_y", "gyr_z"):
+        df[c] = df[c] * gyr_scale
+    df[["part", "samples", "acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z"]].to_csv(
+        path, index=False)
+    return doc
+
+
+@need_data
+@pytest.mark.parametrize("restart", [False, True])
+def test_annotated_session_segments_from_part_labels(tmp_path, restart):
+    p = tmp_path / "annotated.csv"
+    doc = write_annotated(p, restart=restart)
+    imu, segs = read_session(p, 102.4)
+    ref = read_session_imu(CSV)
+    by = {s.name: s for s in segs}
+    assert sorted(by) == sorted(doc)
+    for name, r in doc.items():
+        s = by[name]
+        assert s.n == r["end"] - r["start"]
+        np.testing.assert_array_equal(imu.accel[s.start:s.stop],
+                                      ref.accel[r["start"]:r["end"]])
+    assert np.all(np.diff(imu.t) > 0)
+    if not restart:      # recording order restored from the counter: t = sample / rate
+        assert [s.name for s in segs] == list(doc)
+        assert imu.t[by["x_a"].start] == pytest.approx(doc["x_a"]["start"] / 102.4)
+    cal = calibrate_session(imu, segs, method="pairs")
+    cal_ref = calibrate_session(ref, read_segments(LIST), method="pairs")
+    np.testing.assert_allclose(cal.accel.matrix, cal_ref.accel.matrix, atol=1e-12)
+    np.testing.assert_allclose(cal.gyro.matrix, cal_ref.gyro.matrix, atol=1e-9)
+
+
+def test_annotated_session_errors(tmp_path):
+    p = tmp_path / "a.csv"
+    head = "part,samples,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\n"
+    p.write_text(head + "x_p,0,9.8,0,0,0,0,0\nx_p,1,9.8,0,0,0,0,0\nx_a,5,-9.8,0,0,0,0,0\n"
+                 "x_p,2,9.8,0,0,0,0,0\n")
+    with pytest.raises(InputError, match=r"a.csv, line 5, column 'part': part 'x_p' appears "
+                                         r"in two separate blocks \(lines 2-3"):
+        read_session(p)
+    p.write_text(head + "x_p,0,9.8,0,0,0,0,0\nw_q,1,9.8,0,0,0,0,0\n")
+    with pytest.raises(InputError, match=r"line 3, column 'part': part label 'w_q' not "
+                                         "understood"):
+        read_session(p)
+    p.write_text(head + "x_p,0,9.8,0,0,0,0,0\nx_p,2,9.8,0,0,0,0,0\n")
+    with pytest.raises(InputError, match=r"line 3, column 'samples': samples jumps from 0 to "
+                                         "2 within part 'x_p'"):
+        read_session(p)
+    with pytest.raises(InputError, match="--rate"):
+        read_session(p, require_rate=True)
+
+
+def test_declared_units_counts():
+    assert parse_declared_unit("counts:16384/g", "accel") == pytest.approx(9.80665 / 16384)
+    assert parse_declared_unit("counts:131/(deg/s)", "gyro") == pytest.approx(D2R / 131)
+    assert parse_declared_unit("counts:131/deg/s", "gyro") == pytest.approx(D2R / 131)
+    assert parse_declared_unit("g", "accel") == pytest.approx(9.80665)
+    assert parse_declared_unit("rad/s", "gyro") == 1.0
+    with pytest.raises(InputError, match="option '--accel-unit'.*counts:N/unit"):
+        parse_declared_unit("counts:/g", "accel")
+    with pytest.raises(InputError, match="option '--gyro-unit'.*positive"):
+        parse_declared_unit("counts:0/(deg/s)", "gyro")
+
+
+def test_earth_rate_removed_with_latitude(sim, tmp_path):
+    imu, doc = sim
+    lat = 60.0
+    w_up = EARTH_RATE * math.sin(math.radians(lat))
+    gyro = imu.gyro.copy()
+    for name in ("x_p", "x_a", "y_p", "y_a", "z_p", "z_a"):
+        r = doc[name]
+        up = np.mean(imu.accel[r["start"]:r["end"]], axis=0)
+        up = up / np.linalg.norm(up)
+        gyro[r["start"]:r["end"]] += GYRO.matrix @ (w_up * up)      # vertical Earth rate
+    imu_e = ImuData(t=imu.t, kind="rates", gyro=gyro, accel=imu.accel, source="sim.csv")
+    segs = _segments(tmp_path, doc)
+    with_lat = calibrate_session(imu_e, segs, lat=lat)
+    without = calibrate_session(imu_e, segs)
+    base = calibrate_session(imu, segs).gyro.g_sensitivity        # no Earth rate at all
+    d_with = np.diagonal(with_lat.gyro.g_sensitivity - base)
+    d_without = np.diagonal(without.gyro.g_sensitivity - base)
+    # without the latitude the vertical Earth rate goes into diag(G): w_up / g each
+    np.testing.assert_allclose(d_without, w_up / G0, rtol=0.05)
+    assert np.all(np.abs(d_with) < 0.05 * w_up / G0)
+    assert "removed" in with_lat.info["earth_rate"]

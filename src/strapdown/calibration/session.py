@@ -31,11 +31,32 @@ static segment with motion (gyro or accelerometer scatter above a threshold),
 a rotation that is not about one axis (off-axis integrated angle above a
 threshold) or not a full turn.
 
-The imucal session CSV (:func:`read_session_imu`): ``n_samples, gyr_x, gyr_y,
-gyr_z`` [deg/s], ``acc_x, acc_y, acc_z`` [m/s^2] at 102.4 Hz; read through
-:mod:`strapdown.io._csv` (line-numbered errors) and converted to rad/s, with
-``t = n_samples / rate``. Generic IMU CSV files (rates) are read with
-:func:`strapdown.io.read_imu`.
+The imucal session CSV (:func:`read_session`), two forms, both read through
+:mod:`strapdown.io._csv` (line-numbered errors), rates converted to rad/s:
+
+continuous recording (``example_ferraris_session.csv``)
+    ``n_samples`` (or ``samples``), ``gyr_x, gyr_y, gyr_z`` [deg/s], ``acc_x,
+    acc_y, acc_z`` [m/s^2]; ``t = n_samples / rate``; the segments come from a
+    separate JSON file.
+annotated session (imucal's ``ferraris_regions_from_df`` input, its
+``example_data/annotated_session.csv``)
+    an extra ``part`` column naming the segment of each row (``x_p, x_a, y_p,
+    y_a, z_p, z_a, x_rot, y_rot, z_rot``; also ``x_up``, ``-z`` ... for statics,
+    ``x_rot`` / ``rot_x`` for turns), rows grouped by part (imucal writes the
+    groups in alphabetical order, so the sample counter drops from one group to
+    the next) and usually raw counts. The segments are taken from the labels:
+    each label must form one block of consecutive rows. With a sample counter
+    whose blocks do not overlap, the blocks are put back in recording order and
+    ``t = counter / rate``; a counter that restarts in every part (overlapping
+    blocks) keeps the file order and ``t = row / rate``. Within a block the
+    counter must step by one (no dropped samples).
+
+The sampling rate is not in the file: ``rate`` (``--rate``) is required where the
+time stamps are written out (``calibrate apply``); for a calibration it defaults to
+102.4 Hz (the imucal example) and is reported as assumed. Units are declared with
+``accel_unit`` / ``gyro_unit`` (``--accel-unit``, ``--gyro-unit``:
+:func:`parse_declared_unit`; default m/s^2 and deg/s). Generic IMU files are read
+with :func:`strapdown.io.load.load_imu`.
 
 :func:`calibrate_session` runs the accelerometer six-position calibration
 (:func:`strapdown.calibration.accel.calibrate_accel`), then the gyro bias and
@@ -53,6 +74,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -60,7 +82,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InputError
+from ..errors import InputError, OptionError
 from ..io._csv import CsvTable, _check_min_rows, check_increasing
 from ..io.imu_csv import ImuData
 from .gyro import (calibrate_gyro_rate_table, calibrate_gyro_rotations,
@@ -68,6 +90,8 @@ from .gyro import (calibrate_gyro_rate_table, calibrate_gyro_rotations,
 from .model import ImuCalibration
 
 __all__ = ["Segment", "read_segments", "validate_segments", "read_session_imu",
+           "read_session", "read_calibration_input", "parse_declared_unit", "counts_to_unit",
+           "is_imucal_file", "ACCEL_METHODS", "EARTH_RATE",
            "read_calibration_imu", "calibrate_session", "static_means", "IMUCAL_COLUMNS",
            "IMUCAL_RATE", "STATIC_GYRO_STD", "STATIC_ACCEL_STD", "OFF_AXIS_DEG", "MIN_SAMPLES"]
 
@@ -86,6 +110,14 @@ OFF_AXIS_DEG = 15.0
 TURN_RANGE_DEG = (300.0, 420.0)
 #: Fewest samples of a segment.
 MIN_SAMPLES = 20
+#: Accelerometer methods of the session (:func:`strapdown.calibration.accel.calibrate_accel`).
+ACCEL_METHODS = ("pairs", "lsq", "norm")
+#: Earth rotation rate [rad/s] (WGS-84).
+EARTH_RATE = 7.292115e-5
+#: Largest angle [deg] between a static pose's labelled up direction and the measured one
+#: before the pose is rejected as mislabelled (hand-held poses are a few deg off the axes;
+#: a wrong label is 90 or 180 deg off).
+LABEL_TOL_DEG = 30.0
 
 _AXES = "xyz"
 _IMUCAL_STATIC = {"x_p": (0, +1), "x_a": (0, -1), "y_p": (1, +1), "y_a": (1, -1),
@@ -297,6 +329,14 @@ def validate_segments(segments: list[Segment], imu: ImuData, *, source: str | No
         raise InputError("calibration needs rate data (gyro_x.. accel_x..), got increments",
                          file=imu.source)
     statics = [s for s in segments if s.kind == "static"]
+    if statics:
+        fmag = float(np.median([np.linalg.norm(imu.accel[s.start:s.stop].mean(axis=0))
+                                for s in statics]))
+        if not 0.5 * 9.81 < fmag < 2 * 9.81:
+            raise InputError(f"the static positions read |f| = {fmag:.4g} (median), not ~9.81 "
+                             "m/s^2: wrong accelerometer unit? declare it with --accel-unit "
+                             "(g, m/s^2, or raw counts as counts:N/g, e.g. counts:16384/g)",
+                             file=imu.source)
     for s in statics:
         g = imu.gyro[s.start:s.stop]
         a = imu.accel[s.start:s.stop]
@@ -323,9 +363,13 @@ def validate_segments(segments: list[Segment], imu: ImuData, *, source: str | No
         expected = 360.0 if s.angle is None else abs(math.degrees(s.angle))
         lo, hi = (TURN_RANGE_DEG[0] * expected / 360, TURN_RANGE_DEG[1] * expected / 360)
         if not lo <= abs(ang[ax]) <= hi:
+            hint = ""
+            if abs(ang[ax]) > 0 and dt > 0:
+                hint = (f"; if the sampling rate {1 / dt:.6g} Hz is wrong (--rate), "
+                        f"{abs(ang[ax]) / expected / dt:.4g} Hz would make it {expected:g} deg")
             raise _seg_error(source, s.name, f"rotation about {_AXES[ax]} integrates to "
                              f"{ang[ax]:.1f} deg; expected a full turn of ±{expected:g} deg "
-                             f"(accepted {lo:g}..{hi:g})")
+                             f"(accepted {lo:g}..{hi:g}){hint}")
         s.extra["integrated_deg"] = ang
 
 
@@ -333,44 +377,214 @@ def _interval(imu: ImuData) -> float:
     return float(np.median(np.diff(imu.t)))
 
 
+def parse_declared_unit(text: str, quantity: str, option: str | None = None) -> float:
+    """Factor to SI of a declared unit of rates: :func:`strapdown.io.units.parse_unit`'s
+    ``[factor] unit`` (``g``, ``m/s^2``, ``deg/s``, ``rad/s``, ``1/131 deg/s``) or raw
+    counts ``counts:N/unit`` (``counts:16384/g``, ``counts:131/(deg/s)``): N counts per
+    unit, i.e. ``1/N unit``."""
+    from ..io.units import parse_unit
+    return parse_unit(counts_to_unit(text, option or f"--{quantity}-unit"), quantity,
+                      "rates", option=option)
+
+
+_COUNTS = re.compile(r"^\s*counts?\s*:\s*([0-9.eE+-]+)\s*/\s*(.+?)\s*$", re.IGNORECASE)
+
+
+def counts_to_unit(text: str, option: str) -> str:
+    """``counts:N/unit`` -> ``1/N unit`` (the :func:`~strapdown.io.units.parse_unit` form);
+    anything else unchanged."""
+    if not text.strip().lower().startswith("count"):
+        return text
+    m = _COUNTS.match(text)
+    if not m:
+        raise OptionError(f"'{text}': expected counts:N/unit, e.g. counts:16384/g or "
+                          "counts:131/(deg/s)", option)
+    try:
+        n = float(m.group(1))
+    except ValueError:
+        n = math.nan
+    if not (math.isfinite(n) and n > 0):
+        raise OptionError(f"'{text}': the number of counts per unit must be a positive "
+                          f"number, got {m.group(1)!r}", option)
+    unit = m.group(2)
+    if unit.startswith("(") and unit.endswith(")"):
+        unit = unit[1:-1]
+    return f"1/{n!r} {unit.strip()}"
+
+
+_COUNTERS = ("n_samples", "samples")
+_SENSOR_COLUMNS = IMUCAL_COLUMNS[1:]
+
+
+def _part_segment(table: CsvTable, row: int, label: str) -> Segment:
+    """Kind, up vector / axis of a ``part`` label (imucal names, x_up / -z, x_rot)."""
+    name = label.strip()
+    low = name.lower()
+    if low in _IMUCAL_STATIC:
+        ax, sign = _IMUCAL_STATIC[low]
+        up = np.zeros(3)
+        up[ax] = sign
+        return Segment(name, "static", 0, 0, up=up)
+    if low in _IMUCAL_ROT:
+        return Segment(name, "rotation", 0, 0, axis=_IMUCAL_ROT[low])
+    if len(low) == 5 and low.startswith("rot_") and low[4] in _AXES:
+        return Segment(name, "rotation", 0, 0, axis=_AXES.index(low[4]))
+    try:
+        up = _parse_orientation(None, name, name)
+    except InputError:
+        raise table.error(f"part label {label!r} not understood; expected x_p, x_a, y_p, y_a, "
+                          "z_p, z_a, x_rot, y_rot, z_rot (or x_up, -z, rot_x ...)",
+                          row=row, column="part") from None
+    return Segment(name, "static", 0, 0, up=up)
+
+
+def read_session(path: str | os.PathLike, rate: float | None = None, *,
+                 accel_unit: str | None = None, gyro_unit: str | None = None,
+                 require_rate: bool = False) -> tuple[ImuData, list[Segment] | None]:
+    """Read an imucal session CSV, either form (module notes).
+
+    Returns the data (rad/s, m/s^2) and, for the annotated form (``part`` column),
+    the segments taken from the labels (None for the continuous form).
+    ``rate`` [Hz]: None is an error naming ``--rate`` if ``require_rate``, else
+    102.4 Hz (``imu.extra``-free: the caller reports the assumption).
+    """
+    src = os.fspath(path)
+    if rate is None:
+        if require_rate:
+            raise InputError("no time column (the imucal session format has sample numbers "
+                             "only): give the sampling rate with --rate HZ", file=src)
+        rate = IMUCAL_RATE
+    if not rate or rate <= 0 or not math.isfinite(rate):
+        raise OptionError(f"sampling rate must be positive, got {rate!r} ({src})", "--rate")
+    table = CsvTable.open(path, ",".join(IMUCAL_COLUMNS))
+    has_part = "part" in table.names
+    counter = next((c for c in _COUNTERS if c in table.names), None)
+    if has_part:
+        table.require(_SENSOR_COLUMNS, what="part, samples, " + ", ".join(_SENSOR_COLUMNS))
+    else:
+        table.require((counter or "n_samples",) + _SENSOR_COLUMNS,
+                      what=", ".join(IMUCAL_COLUMNS))
+    _check_min_rows(table, 2, "an IMU file needs at least 2 samples")
+    numeric = ([counter] if counter else []) + list(_SENSOR_COLUMNS)
+    d = table.read(numeric, ["part"] if has_part else [])
+    gscale = math.pi / 180 if gyro_unit is None else parse_declared_unit(gyro_unit, "gyro")
+    ascale = 1.0 if accel_unit is None else parse_declared_unit(accel_unit, "accel")
+    gyro = np.column_stack([d[c] for c in _SENSOR_COLUMNS[:3]]) * gscale
+    accel = np.column_stack([d[c] for c in _SENSOR_COLUMNS[3:]]) * ascale
+    if not has_part:
+        ns = d[counter]
+        check_increasing(ns, table, counter)
+        bad = np.flatnonzero(np.diff(ns) != 1)
+        if bad.size:
+            k = int(bad[0])
+            raise table.error(f"{counter} jumps from {ns[k]:g} to {ns[k + 1]:g}: dropped "
+                              "samples; expected consecutive sample numbers", row=k + 1,
+                              column=counter)
+        return ImuData(t=ns / float(rate), kind="rates", gyro=gyro, accel=accel,
+                       source=src), None
+    labels = np.array([str(x).strip() if x == x else "" for x in d["part"]], dtype=object)
+    empty = np.flatnonzero(labels == "")
+    if empty.size:
+        raise table.error("empty part label; every row of an annotated session names its "
+                          "part (x_p, ..., z_rot)", row=int(empty[0]), column="part")
+    cut = np.flatnonzero(labels[1:] != labels[:-1]) + 1
+    starts = np.r_[0, cut]
+    stops = np.r_[cut, len(labels)]
+    seen: dict[str, int] = {}
+    blocks = []
+    for a, b in zip(starts, stops):
+        lab = labels[a]
+        if lab in seen:
+            p0 = seen[lab]
+            raise table.error(f"part '{lab}' appears in two separate blocks (lines "
+                              f"{table.line(starts[p0])}-{table.line(stops[p0] - 1)} and "
+                              f"{table.line(a)}-...): the rows of a part must be consecutive",
+                              row=int(a), column="part")
+        seen[lab] = len(blocks)
+        seg = _part_segment(table, int(a), lab)
+        if counter:
+            c = d[counter][a:b]
+            step = np.flatnonzero(np.diff(c) != 1)
+            if step.size:
+                k = int(a + step[0])
+                raise table.error(f"{counter} jumps from {d[counter][k]:g} to "
+                                  f"{d[counter][k + 1]:g} within part '{lab}': dropped or "
+                                  "unordered samples; expected consecutive sample numbers",
+                                  row=k + 1, column=counter)
+        blocks.append((int(a), int(b), seg))
+    order = list(range(len(blocks)))
+    chrono = False
+    if counter:
+        rng = sorted((d[counter][a], d[counter][b - 1], i) for i, (a, b, _) in enumerate(blocks))
+        if all(r1[0] > r0[1] for r0, r1 in zip(rng, rng[1:])):
+            order = [i for _, _, i in rng]
+            chrono = True
+    rows = np.concatenate([np.arange(blocks[i][0], blocks[i][1]) for i in order])
+    segs, pos = [], 0
+    for i in order:
+        a, b, seg = blocks[i]
+        seg.start, seg.stop = pos, pos + (b - a)
+        seg.extra.update(source=src, lines=(table.line(a), table.line(b - 1)))
+        pos += b - a
+        segs.append(seg)
+    t = (d[counter][rows] if chrono else np.arange(len(rows), dtype=float)) / float(rate)
+    return ImuData(t=t, kind="rates", gyro=gyro[rows], accel=accel[rows], source=src), segs
+
+
 def read_session_imu(path: str | os.PathLike, rate: float | None = IMUCAL_RATE) -> ImuData:
-    """Read an imucal session CSV (``n_samples, gyr_* [deg/s], acc_* [m/s^2]``).
+    """Read an imucal session CSV (``n_samples, gyr_* [deg/s], acc_* [m/s^2]``, or the
+    annotated form with ``part``: :func:`read_session`).
 
     ``t = n_samples / rate`` (``rate`` [Hz], default 102.4); the sample numbers
     must increase by one (no dropped samples). Rates converted to rad/s.
     """
-    if not rate or rate <= 0:
-        raise InputError(f"sampling rate must be positive, got {rate!r}", file=os.fspath(path))
-    table = CsvTable.open(path, ",".join(IMUCAL_COLUMNS))
-    table.require(IMUCAL_COLUMNS, what=", ".join(IMUCAL_COLUMNS))
-    _check_min_rows(table, 2, "an IMU file needs at least 2 samples")
-    d = table.read(list(IMUCAL_COLUMNS))
-    ns = d["n_samples"]
-    check_increasing(ns, table, "n_samples")
-    step = np.diff(ns)
-    bad = np.flatnonzero(step != 1)
-    if bad.size:
-        k = int(bad[0])
-        raise table.error(f"n_samples jumps from {ns[k]:g} to {ns[k + 1]:g}: dropped samples; "
-                          "expected consecutive sample numbers", row=k + 1, column="n_samples")
-    gyro = np.radians(np.column_stack([d[c] for c in IMUCAL_COLUMNS[1:4]]))
-    accel = np.column_stack([d[c] for c in IMUCAL_COLUMNS[4:7]])
-    return ImuData(t=ns / float(rate), kind="rates", gyro=gyro, accel=accel,
-                   source=os.fspath(path))
+    return read_session(path, rate)[0]
 
 
-def read_calibration_imu(path: str | os.PathLike, rate: float | None = None,
-                         imu_axes: str = "FRD") -> ImuData:
-    """An IMU file for calibration: the imucal session CSV (detected by its columns;
-    ``rate`` default 102.4 Hz) or an IMU record of any format
-    :func:`strapdown.io.load.load_imu` reads."""
-    if all(c in _sniff_header(path) for c in IMUCAL_COLUMNS[1:]):
+def is_imucal_file(path: str | os.PathLike) -> bool:
+    """The file's header has imucal's ``gyr_*`` and ``acc_*`` columns."""
+    return all(c in _sniff_header(path) for c in _SENSOR_COLUMNS)
+
+
+def read_calibration_input(path: str | os.PathLike, rate: float | None = None,
+                           imu_axes: str = "FRD", *, accel_unit: str | None = None,
+                           gyro_unit: str | None = None, require_rate: bool = False
+                           ) -> tuple[ImuData, list[Segment] | None, dict[str, Any]]:
+    """The IMU data of a calibration, the segments of an annotated imucal session (else
+    None) and notes: ``format``, ``rate_hz`` and ``rate_source`` (given / assumed /
+    the file's time column)."""
+    if is_imucal_file(path):
         if imu_axes.upper() != "FRD":
             raise InputError("--imu-axes is not supported for the imucal session format "
                              "(calibration is done in the sensor axes)", file=os.fspath(path))
-        return read_session_imu(path, IMUCAL_RATE if rate is None else rate)
+        imu, segs = read_session(path, rate, accel_unit=accel_unit, gyro_unit=gyro_unit,
+                                 require_rate=require_rate)
+        notes = {"format": "imucal annotated session (part column)" if segs is not None
+                 else "imucal session CSV",
+                 "rate_hz": IMUCAL_RATE if rate is None else float(rate),
+                 "rate_source": "--rate" if rate is not None else
+                 "assumed (imucal example rate; the file has no time column: set --rate)"}
+        return imu, segs, notes
     from strapdown.io.load import ImuOptions, load_imu
-    return load_imu(path, ImuOptions(axes=imu_axes))
+    opts = ImuOptions(axes=imu_axes,
+                      gyro_unit=None if gyro_unit is None else counts_to_unit(gyro_unit,
+                                                                            "--gyro-unit"),
+                      accel_unit=None if accel_unit is None else counts_to_unit(
+                          accel_unit, "--accel-unit"))
+    imu = load_imu(path, opts)
+    dt = float(np.median(np.diff(imu.t))) if len(imu) > 1 else math.nan
+    return imu, None, {"format": "IMU file", "rate_hz": 1.0 / dt if dt > 0 else math.nan,
+                       "rate_source": "time column of the file"}
+
+
+def read_calibration_imu(path: str | os.PathLike, rate: float | None = None,
+                         imu_axes: str = "FRD", *, accel_unit: str | None = None,
+                         gyro_unit: str | None = None, require_rate: bool = False) -> ImuData:
+    """An IMU file for calibration: the imucal session CSV (detected by its columns;
+    ``rate`` default 102.4 Hz unless ``require_rate``) or an IMU record of any format
+    :func:`strapdown.io.load.load_imu` reads."""
+    return read_calibration_input(path, rate, imu_axes, accel_unit=accel_unit,
+                                  gyro_unit=gyro_unit, require_rate=require_rate)[0]
 
 
 def _sniff_header(path: str | os.PathLike) -> list[str]:
@@ -423,7 +637,8 @@ def _inflate(cov: NDArray, factor) -> NDArray:
 
 def calibrate_session(data: ImuData, segments: list[Segment], lat: float | None = None,
                       alt: float = 0.0, *, g_sensitivity: bool = True,
-                      source: str | None = None) -> ImuCalibration:
+                      source: str | None = None, method: str = "lsq",
+                      gyro: bool = True) -> ImuCalibration:
     r"""Calibrate accelerometers and gyros from a session (six statics + rotations, or
     statics + rate dwells).
 
@@ -433,23 +648,42 @@ def calibrate_session(data: ImuData, segments: list[Segment], lat: float | None 
        site (``lat=None``), 9.81 m/s^2 -- the normal gravity is 9.780 (equator)
        ... 9.832 (poles), so the scale factors are then uncertain by ±0.3 %.
     2. Gyros, statics: ``b`` (and ``G``) with ``K = I``
-       (:func:`~strapdown.calibration.gyro.gyro_bias_g_sensitivity`); the Earth
-       rate is neglected (it is unknown without the heading; 15 deg/h is
-       ~4e-3 deg/s, below MEMS noise).
+       (:func:`~strapdown.calibration.gyro.gyro_bias_g_sensitivity`). With the
+       site latitude ``lat`` the vertical Earth rate ``Omega sin(lat)`` along the
+       measured up direction of each pose is removed first (the horizontal part
+       ``Omega cos(lat)`` needs the heading and stays in: at most 15 deg/h).
+       Without the removal the vertical part, proportional to ``f``, goes into
+       the diagonal of ``G`` (``Omega sin(lat) / g``, ~5e-6 (rad/s)/(m/s^2) at
+       45 deg). It matters for gyros whose bias is known to ~10 deg/h or better
+       (tactical and navigation grade: FOG, RLG, high-end MEMS); for consumer
+       MEMS (biases and noise of 0.01-1 deg/s = 36-3600 deg/h) it is below the
+       noise. Without ``lat`` it is neglected.
     3. Gyros, ``K``: from the three rotations
        (:func:`~strapdown.calibration.gyro.calibrate_gyro_rotations`, noise density
        from the static scatter ``N_i = std_i sqrt(Δt)``), or from rate dwells by
        least squares (:func:`~strapdown.calibration.gyro.calibrate_gyro_rate_table`)
        followed by the static stage with that ``K``.
 
+    ``method``: the accelerometer method (:data:`ACCEL_METHODS`; ``"norm"`` ignores
+    the orientation labels and needs >= 9 poses). Before the fit, a static pose whose
+    labelled up direction is more than :data:`LABEL_TOL_DEG` from the measured one is
+    rejected (wrong label); the fit's own outliers are rejected too. Both are listed
+    in ``info["rejected_poses"]`` (index among the statics, name, reason).
+    ``gyro=False``: accelerometers only (no rotation or rate segments needed; the
+    result's ``gyro`` is None).
+
     Returns
     -------
     ImuCalibration
-        ``accel`` and ``gyro`` calibrations, ``info`` with the method, gravity and
-        segments.
+        ``accel`` and ``gyro`` calibrations, ``info`` with the method, gravity,
+        segments, ``rejected_poses`` and the Earth-rate treatment.
     """
     from .accel import calibrate_accel, local_gravity
-    validate_segments(segments, data, source=source)
+    if method not in ACCEL_METHODS:
+        raise OptionError(f"accelerometer method must be one of {', '.join(ACCEL_METHODS)}, "
+                          f"got {method!r}", "--method")
+    validate_segments(segments if gyro else [s for s in segments if s.kind == "static"],
+                      data, source=source)
     stat = static_means(data, segments)
     if len(stat["names"]) < 6:
         raise InputError(f"need at least 6 static positions, got {len(stat['names'])} "
@@ -458,19 +692,77 @@ def calibrate_session(data: ImuData, segments: list[Segment], lat: float | None 
         g = 9.81
     else:
         g = float(local_gravity(lat, alt))
-    f_true = g * stat["up"]
+    statics = [s for s in segments if s.kind == "static"]
+    rejected: list[dict[str, Any]] = []
+    keep = np.ones(len(statics), dtype=bool)
+    if method != "norm":
+        for k, (s, am) in enumerate(zip(statics, stat["accel"])):
+            if s.up is None:
+                continue
+            ang = math.degrees(math.acos(np.clip(s.up @ am / np.linalg.norm(am), -1, 1)))
+            if ang > LABEL_TOL_DEG:
+                e = np.zeros(3)
+                j = int(np.argmax(np.abs(am)))
+                e[j] = np.sign(am[j])
+                rejected.append({"index": k, "name": s.name, "reason":
+                                 f"orientation label says up = {_up_text(s.up)}, the data say "
+                                 f"{_up_text(e)} ({ang:.0f} deg apart > {LABEL_TOL_DEG:g}): "
+                                 "wrong label"})
+                keep[k] = False
+    idx = np.flatnonzero(keep)
+    f_true = None if method == "norm" else g * stat["up"][idx]
+    if method == "norm" and len(idx) < 9:
+        raise InputError(f"method 'norm' (orientation-free, 9 parameters) needs at least 9 "
+                         f"static poses, this session has {len(idx)}: use --method pairs or "
+                         "lsq", file=source)
     # sigma: the white-noise standard error of each mean (scatter / sqrt(n)), then the
     # covariance inflated per sensor by the misfit (Birge ratio sigma_hat > 1). Neither alone
     # is right: six positions leave 2 degrees of freedom per sensor, so a residual-only sigma
     # is often several times too small; the white-noise sigma is far too optimistic for
     # hand-held positions (the example session fits 25-60x worse: positions a few mrad off
     # the axes, bias wander)
-    acc = calibrate_accel(stat["accel"], f_true, g, sigma=stat["accel_se"])
+    try:
+        acc = calibrate_accel(stat["accel"][idx], f_true, g, sigma=stat["accel_se"][idx],
+                              method="lsq" if method == "norm" else method)
+    except InputError as exc:
+        if not rejected:
+            raise
+        raise InputError(f"{exc.message}; rejected poses: " + "; ".join(
+            f"{r['name']}: {r['reason']}" for r in rejected), file=source) from None
+    for k in acc.info.get("outliers", []):
+        rejected.append({"index": int(idx[k]), "name": statics[idx[k]].name, "reason":
+                         f"normalized residual {acc.info['normalized_residuals'][k]:.1f} > "
+                         f"{acc.info['threshold']:.3g} (wrong orientation, or motion during "
+                         "the static interval)"})
+    rejected.sort(key=lambda r: r["index"])
     acc.covariance = _inflate(acc.covariance, acc.info.get("sigma_hat"))
+    info: dict[str, Any] = {"gravity_m_s2": g,
+                            "gravity_source": "normal gravity at lat" if lat is not None
+                            else "9.81 m/s^2 (site latitude unknown)",
+                            "accel_method": acc.info["method"],
+                            "rejected_poses": rejected,
+                            "segments": ", ".join(s.name for s in segments)}
+    if data.source:
+        info["imu"] = data.source
+    if not gyro:
+        info["method"] = f"{len(idx)}-position accelerometer calibration ({method})"
+        return ImuCalibration(gyro=None, accel=acc, info=info)
     # the g-sensitive term acts on the true specific force: the calibrated accelerometers
     f_corr = acc.correct(stat["accel"])
     dt = _interval(data)
-    stage2 = gyro_bias_g_sensitivity(stat["gyro"], f_corr, None, None, sigma=stat["gyro_se"],
+    w_static = stat["gyro"]
+    if lat is not None:
+        # vertical Earth rate along each pose's measured up direction (module notes)
+        up_meas = f_corr / np.linalg.norm(f_corr, axis=1, keepdims=True)
+        w_up = EARTH_RATE * math.sin(math.radians(lat))
+        w_static = w_static - w_up * up_meas
+        info["earth_rate"] = (f"vertical component {math.degrees(w_up) * 3600:.2f} deg/h "
+                              "removed from the static "
+                              f"poses (lat {lat:g} deg); horizontal part (heading unknown) "
+                              "neglected")
+    else:
+        info["earth_rate"] = "neglected (no --lat)"
+    stage2 = gyro_bias_g_sensitivity(w_static, f_corr, None, None, sigma=stat["gyro_se"],
                                      g_sensitivity=g_sensitivity)
     # the white-noise sigma ignores bias instability: inflate by the residual misfit
     # (Birge ratio sigma0 > 1) so that the covariance is not optimistic
@@ -506,7 +798,7 @@ def calibrate_session(data: ImuData, segments: list[Segment], lat: float | None 
                        for s in rates])
         stage1 = calibrate_gyro_rate_table(w_mean, np.array([s.rate for s in rates]),
                                            sigma=se)
-        gyro = gyro_bias_g_sensitivity(stat["gyro"], f_corr, None, stage1.matrix,
+        gyro = gyro_bias_g_sensitivity(w_static, f_corr, None, stage1.matrix,
                                        sigma=stat["gyro_se"], g_sensitivity=g_sensitivity,
                                        k_covariance=stage1.covariance[:9, :9])
         gyro.info["stage1"] = {k: stage1.info[k] for k in ("method", "outliers",
@@ -514,12 +806,13 @@ def calibrate_session(data: ImuData, segments: list[Segment], lat: float | None 
     else:
         raise InputError("no rotation or rate segments: the gyro scale factors cannot be "
                          "determined", file=source)
-    info: dict[str, Any] = {"method": "six-position accelerometer + "
-                            + ("rotation" if rots else "rate-table") + " gyro calibration",
-                            "gravity_m_s2": g,
-                            "gravity_source": "normal gravity at lat" if lat is not None
-                            else "9.81 m/s^2 (site latitude unknown)",
-                            "segments": ", ".join(s.name for s in segments)}
-    if data.source:
-        info["imu"] = data.source
+    info["method"] = (f"{len(idx)}-position accelerometer ({method}) + "
+                      + ("rotation" if rots else "rate-table") + " gyro calibration")
     return ImuCalibration(gyro=gyro, accel=acc, info=info)
+
+
+def _up_text(e: NDArray) -> str:
+    k = int(np.argmax(np.abs(e)))
+    if abs(abs(e[k]) - 1) < 1e-9:
+        return ("+" if e[k] > 0 else "-") + _AXES[k]
+    return "[" + ", ".join(f"{x:.2f}" for x in e) + "]"

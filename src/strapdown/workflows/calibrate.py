@@ -5,7 +5,14 @@ or the imucal session CSV -- :func:`strapdown.calibration.session.read_calibrati
 and a segments JSON (:func:`strapdown.calibration.session.read_segments`), run
 :func:`strapdown.calibration.session.calibrate_session` and write the triads asked
 for to a calibration TOML (:func:`strapdown.calibration.model.save_calibration`).
-``apply`` corrects an IMU file with a calibration and writes a generic IMU CSV.
+``apply`` corrects an IMU file with a calibration and writes a generic IMU CSV; a file
+without time column (imucal CSV) needs ``--rate`` there (an error, never a default).
+
+An annotated imucal session (``part`` column) needs no segments file: its labels are the
+segments. ``--method`` picks the accelerometer method (default ``pairs``,
+:data:`DEFAULT_METHOD`); ``accel`` needs static poses only. Rejected poses (wrong
+orientation label, fit outlier) are listed with index, name and reason. Units of the
+input: ``--accel-unit`` / ``--gyro-unit`` (``counts:N/unit`` for raw counts).
 
 The summary reports each coefficient with its 1σ and two checks on the
 session's own data, raw versus calibrated: ``| |f| - g |`` over the static
@@ -21,11 +28,17 @@ from typing import Any
 import numpy as np
 
 from ..calibration.model import ImuCalibration, load_calibration, save_calibration
-from ..calibration.session import (calibrate_session, read_calibration_imu, read_segments,
-                                   static_means)
+from ..calibration.session import (calibrate_session, read_calibration_imu,
+                                   read_calibration_input, read_segments, static_means)
+from ..errors import OptionError
 from ..io.imu_csv import ImuData, write_imu
 
-__all__ = ["run_calibrate", "run_apply", "session_checks"]
+__all__ = ["run_calibrate", "run_apply", "session_checks", "DEFAULT_METHOD"]
+
+#: Accelerometer method of the command line: ``pairs`` gives the smallest static residual
+#: on the recorded imucal session (max | |f| - g | 0.0006 m/s^2 against 0.017 for ``lsq``,
+#: which averages each bias over the three position pairs; ``norm`` needs >= 9 poses).
+DEFAULT_METHOD = "pairs"
 
 
 def session_checks(imu: ImuData, segments, cal: ImuCalibration | None, g: float
@@ -54,26 +67,56 @@ def session_checks(imu: ImuData, segments, cal: ImuCalibration | None, g: float
     return out
 
 
-def run_calibrate(what: str, imu_path: str | Path, segments_path: str | Path,
+def run_calibrate(what: str, imu_path: str | Path, segments_path: str | Path | None = None,
                   out: str | Path | None = None, lat: float | None = None, alt: float = 0.0,
-                  rate: float | None = None) -> dict[str, Any]:
+                  rate: float | None = None, *, method: str = DEFAULT_METHOD,
+                  accel_unit: str | None = None, gyro_unit: str | None = None
+                  ) -> dict[str, Any]:
     """Calibrate ``what`` (``"accel"``, ``"gyro"`` or ``"session"`` = both) and write the
-    TOML ``out`` (if given). Returns the summary (coefficients, σ, checks)."""
+    TOML ``out`` (if given). Returns the summary (coefficients, σ, checks, rejected poses).
+
+    ``segments_path`` may be None for an annotated imucal session (``part`` column: the
+    segments come from its labels). ``method``: the accelerometer method
+    (:data:`~strapdown.calibration.session.ACCEL_METHODS`); ``accel``: no gyro segments
+    needed."""
     if what not in ("accel", "gyro", "session"):
         raise ValueError(f"what must be accel, gyro or session, got {what!r}")
-    imu = read_calibration_imu(imu_path, rate=rate)
-    segments = read_segments(segments_path)
-    cal = calibrate_session(imu, segments, lat=lat, alt=alt, source=str(segments_path))
+    imu, part_segments, notes = read_calibration_input(imu_path, rate=rate,
+                                                       accel_unit=accel_unit,
+                                                       gyro_unit=gyro_unit)
+    if segments_path is not None:
+        segments = read_segments(segments_path)
+        seg_source = str(segments_path)
+    elif part_segments is not None:
+        segments = part_segments
+        seg_source = str(imu_path)
+    else:
+        raise OptionError(f"{imu_path} has no 'part' column naming the segments: give the "
+                          "segments JSON with --segments", "--segments")
+    cal = calibrate_session(imu, segments, lat=lat, alt=alt, source=seg_source,
+                            method=method, gyro=what != "accel")
+    rejected = cal.info.pop("rejected_poses", [])
     keep = ImuCalibration(gyro=cal.gyro if what in ("gyro", "session") else None,
                           accel=cal.accel if what in ("accel", "session") else None,
-                          info=dict(cal.info, source=f"strapdown calibrate {what}"))
+                          info=dict(cal.info, source=f"strapdown calibrate {what}",
+                                    rejected_poses="; ".join(
+                                        f"{r['name']} ({r['reason']})" for r in rejected)
+                                    or "none"))
     if out is not None:
         save_calibration(keep, out)
     g = cal.info["gravity_m_s2"]
     summary: dict[str, Any] = {"command": f"calibrate {what}", "imu": str(imu_path),
-                               "segments": str(segments_path), "samples": len(imu),
+                               "imu_format": notes["format"],
+                               "segments": seg_source if segments_path is not None
+                               else f"{imu_path} (part labels)",
+                               "samples": len(imu), "rate_hz": notes["rate_hz"],
+                               "rate_source": notes["rate_source"],
                                "out": None if out is None else str(out),
-                               "gravity_m_s2": g, "gravity_source": cal.info["gravity_source"]}
+                               "gravity_m_s2": g, "gravity_source": cal.info["gravity_source"],
+                               "accel_method": cal.info["accel_method"],
+                               "earth_rate": cal.info.get("earth_rate",
+                                                          "not used (accelerometers only)"),
+                               "rejected_poses": rejected}
     for name in ("accel", "gyro"):
         tr = getattr(keep, name)
         if tr is None:
@@ -86,10 +129,15 @@ def run_calibrate(what: str, imu_path: str | Path, segments_path: str | Path,
 
 
 def run_apply(imu_path: str | Path, calibration: str | Path, out: str | Path,
-              rate: float | None = None, imu_axes: str = "FRD") -> dict[str, Any]:
-    """Correct an IMU file with a calibration TOML and write a generic IMU CSV."""
+              rate: float | None = None, imu_axes: str = "FRD", *,
+              accel_unit: str | None = None, gyro_unit: str | None = None) -> dict[str, Any]:
+    """Correct an IMU file with a calibration TOML and write a generic IMU CSV.
+
+    A file without time column (the imucal session CSV) needs ``rate``: never a
+    default, the written time stamps would silently be off."""
     cal = load_calibration(calibration)
-    imu = read_calibration_imu(imu_path, rate=rate, imu_axes=imu_axes)
+    imu = read_calibration_imu(imu_path, rate=rate, imu_axes=imu_axes, accel_unit=accel_unit,
+                               gyro_unit=gyro_unit, require_rate=True)
     if imu.kind == "rates":
         gyro, accel = cal.correct_rates(imu.gyro, imu.accel)
     else:
