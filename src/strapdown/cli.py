@@ -996,6 +996,83 @@ for _what, _doc in (
     _calibrate_command(_what, _doc)
 
 
+@calibrate_app.command("multi-position")
+def calibrate_multi_position_cmd(
+    imu: Path = typer.Option(..., "--imu", help=IMU_HELP),
+    lat: Optional[float] = typer.Option(None, "--lat", help="Site latitude [deg]: normal "
+                                        "gravity and the vertical Earth rate (default: g = "
+                                        "9.81 m/s^2, Earth rate neglected)."),
+    alt: float = typer.Option(0.0, "--alt", help="Site height [m]."),
+    gravity: Optional[float] = typer.Option(None, "--gravity", help="Local gravity [m/s^2] "
+                                            "when known (overrides the normal gravity)."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Calibration TOML to write."),
+    rate: Optional[float] = typer.Option(None, "--rate", help="Sampling rate [Hz] of a file "
+                                         "without time column."),
+    model: str = typer.Option("triangular", "--model", help="Accelerometer misalignment: "
+                              "triangular (Tedaldi: 3 non-orthogonality angles) or full."),
+    accel_only: bool = typer.Option(False, "--accel-only", help="Calibrate the "
+                                    "accelerometers only."),
+    init_static: Optional[float] = typer.Option(
+        None, "--init-static", help="Length [s] of the initial static interval (default: "
+        "found from the data; about 30 s is recommended)."),
+    min_duration: Optional[float] = typer.Option(None, "--min-duration",
+                                                 help="Shortest static pose [s]."),
+    accel_unit: Optional[str] = typer.Option(
+        None, "--accel-unit", help=_UNIT_HELP.format(q="accelerometer", ex="g, m/s^2",
+                                                     counts="counts:16384/g",
+                                                     default="m/s^2")),
+    gyro_unit: Optional[str] = typer.Option(
+        None, "--gyro-unit", help=_UNIT_HELP.format(q="gyro", ex="deg/s, rad/s",
+                                                    counts="counts:131/(deg/s)",
+                                                    default="rad/s")),
+    report: Optional[Path] = typer.Option(None, "--report", help="Folder for the HTML report "
+                                          "(per-pose |f| - g before/after, coefficients)."),
+    as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
+) -> None:
+    """Turntable-free calibration (Tedaldi et al. 2014): a static start, then 10-40 static
+    poses in any orientations, turned by hand between them. The static intervals are found
+    from the data; accelerometers by the norm method (no orientations needed), gyros from
+    the rotations between consecutive poses; every rejected pose is listed."""
+    from .workflows.calibrate_multi import run_multi_position
+    try:
+        summary = run_multi_position(imu, out, lat=lat, alt=alt, gravity=gravity, rate=rate,
+                                     accel_unit=accel_unit, gyro_unit=gyro_unit, model=model,
+                                     gyro=not accel_only, init_static=init_static,
+                                     min_duration=min_duration)
+        if report is not None:
+            from .report.command_reports import calibration_report
+            summary["report"] = str(calibration_report(report, summary))
+    except (InputError, AlgorithmError, ValueError, OSError) as exc:
+        _fail(exc)
+    if as_json:
+        _emit_json(summary)
+        return
+    c = summary["checks"]
+    console.print(f"{summary['samples']} samples, {len(summary['intervals'])} static "
+                  f"intervals found; g = {summary['gravity_m_s2']:.5f} m/s^2 "
+                  f"({summary['gravity_source']})", markup=False, highlight=False)
+    for r in summary["rejected_poses"]:
+        console.print(f"rejected pose #{r['index']}: {r['reason']}", markup=False)
+    for r in summary.get("rejected_transitions", []):
+        console.print(f"rejected transition #{r['index']}: {r['reason']}", markup=False)
+    for name in ("accel", "gyro"):
+        if name in summary:
+            console.print(f"{name} ({summary[name]['model']}):", markup=False)
+            for row in summary[name]["coefficients"]:
+                if row.get("estimated", True):
+                    console.print(f"  {row['parameter']} = {row['value']:+.6g} ± "
+                                  f"{row['sigma']:.2g}", markup=False, highlight=False)
+    raw, calib = c["static_abs_f_error_raw_m_s2"], c["static_abs_f_error_calibrated_m_s2"]
+    console.print(f"static | |f| - g | max [m/s^2]: raw {max(raw):.4f}, calibrated "
+                  f"{max(calib):.4f}", markup=False, highlight=False)
+    if "transition_direction_residual_deg" in c:
+        console.print("gravity-direction residual per transition max [deg]: "
+                      f"{max(c['transition_direction_residual_deg']):.3f}", markup=False,
+                      highlight=False)
+    if out is not None:
+        console.print(f"written {out}", markup=False, highlight=False)
+
+
 @calibrate_app.command("apply")
 def calibrate_apply_cmd(
     imu: Path = typer.Option(..., "--imu", help=_IMU_HELP),

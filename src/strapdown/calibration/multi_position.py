@@ -435,9 +435,12 @@ def calibrate_gyro_between_poses(t: ArrayLike, gyro: ArrayLike, accel_calibrated
         fs = f[stat]
         corr = om * np.sin(lat) * fs / np.linalg.norm(fs, axis=1, keepdims=True)
     bias = (u[stat] - corr).mean(axis=0)
-    means = np.array([(u[a:b] - corr[np.searchsorted(stat, a):np.searchsorted(stat, a) + b - a]
-                       ).mean(axis=0) for a, b in ivs])
-    var_b = means.var(axis=0, ddof=1) / len(ivs)
+    # its variance: the white noise of the static samples over their number; the noise
+    # variance from first differences within the intervals (var(u_k+1 - u_k) = 2 var(n)),
+    # which the slow hand tremor barely reaches -- the spread of the interval means would
+    # count the tremor and overstate the sigma (by ~1.25x in the hand-held simulation)
+    diffs = np.concatenate([np.diff(u[a:b], axis=0) for a, b in ivs])
+    var_b = diffs.var(axis=0) / 2.0 / stat.size
     if om is not None:
         var_b = var_b + (om * np.cos(lat)) ** 2 / 3
     # transitions: from the end of interval k to the start of k+1

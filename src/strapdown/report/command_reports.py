@@ -203,10 +203,10 @@ def _triad_table(tr: Mapping[str, Any], name: str) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _check_figure(names, raw, cal, label: str, scale: float):
+def _check_figure(names, raw, cal, label: str, scale: float, raw_name: str = "raw"):
     go = require_plotly()
     fig = go.Figure()
-    fig.add_trace(go.Bar(x=list(names), y=np.asarray(raw, dtype=float) * scale, name="raw",
+    fig.add_trace(go.Bar(x=list(names), y=np.asarray(raw, dtype=float) * scale, name=raw_name,
                          marker_color=COLOURS[4]))
     if cal is not None:
         fig.add_trace(go.Bar(x=list(names), y=np.asarray(cal, dtype=float) * scale,
@@ -218,8 +218,10 @@ def _check_figure(names, raw, cal, label: str, scale: float):
 
 def calibration_report(directory: str | os.PathLike, summary: Mapping[str, Any], *,
                        title: str | None = None) -> Path:
-    """Write the report of ``strapdown calibrate accel|gyro|session`` (the summary of
-    :func:`strapdown.workflows.calibrate.run_calibrate`); returns ``directory/index.html``."""
+    """Write the report of ``strapdown calibrate accel|gyro|session|multi-position`` (the
+    summary of :func:`strapdown.workflows.calibrate.run_calibrate` or
+    :func:`strapdown.workflows.calibrate_multi.run_multi_position`); returns
+    ``directory/index.html``."""
     require_plotly()
     page = ReportPage(title or f"strapdown {summary.get('command', 'calibrate')}",
                       subtitle=f"{summary.get('imu')} · segments {summary.get('segments')}")
@@ -242,7 +244,22 @@ def calibration_report(directory: str | os.PathLike, summary: Mapping[str, Any],
                                       "turn angle error [deg]", 1.0), "Rotation residuals",
                         caption="Integrated turn angle minus 360° per rotation (in-sample: "
                                 "K is fitted to these turns).")
-    page.add_summary(_scalars(summary, skip=("accel", "gyro", "checks")), title="Input")
+    if "transition_direction_residual_deg" in c:
+        res = np.asarray(c["transition_direction_residual_deg"], dtype=float)
+        page.add_figure(_check_figure([f"{k}->{k + 1}" for k in range(res.size)], res, None,
+                                      "gravity-direction residual [deg]", 1.0,
+                                      raw_name="calibrated"),
+                        "Rotation residuals between poses",
+                        caption="Angle between the gravity direction of pose k rotated by the "
+                                "calibrated gyro and the one measured at pose k+1.")
+    for key, title in (("intervals", "Static intervals found"),
+                       ("rejected_poses", "Rejected poses"),
+                       ("rejected_transitions", "Rejected transitions")):
+        if summary.get(key):
+            page.add_table(pd.DataFrame(summary[key]), title)
+    page.add_summary(_scalars(summary, skip=("accel", "gyro", "checks", "intervals",
+                                             "detection", "rejected_poses",
+                                             "rejected_transitions")), title="Input")
     return page.write(directory)
 
 
