@@ -1073,6 +1073,53 @@ def calibrate_multi_position_cmd(
         console.print(f"written {out}", markup=False, highlight=False)
 
 
+@calibrate_app.command("reference")
+def calibrate_reference_cmd(
+    imu: Path = typer.Option(..., "--imu", help="The used IMU's record (any format "
+                             "strapdown navigate reads)."),
+    reference: Path = typer.Option(..., "--reference", help="The reference SINS's IMU "
+                                   "record (same vehicle, same time scale)."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Calibration TOML to write."),
+    lever_arm: Optional[str] = typer.Option(None, "--lever-arm", help="x,y,z [m] of the used "
+                                            "unit in reference axes (default: estimated)."),
+    mounting_used: Optional[str] = typer.Option(
+        None, "--mounting-used", help="roll,pitch,yaw [deg] of the used axes relative to the "
+        "reference (default: defined by the gyro triad, K_g symmetric)."),
+    window: float = typer.Option(1.0, "--window", help="Averaging window [s]."),
+    g_sensitivity: bool = typer.Option(False, "--g-sensitivity", help="Also estimate the "
+                                       "gyro g-sensitivity."),
+    imu_axes: Optional[str] = IMU_AXES_OPTION,
+    gyro_unit: Optional[str] = GYRO_UNIT_OPTION,
+    accel_unit: Optional[str] = ACCEL_UNIT_OPTION,
+    as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
+) -> None:
+    """Calibration of a used IMU against a more accurate reference SINS on the same moving
+    vehicle (thesis 3.5): K, bias (and g-sensitivity) of both triads, the mounting and the
+    lever arm, each with its sigma; a manoeuvre that does not determine them is a named
+    error."""
+    from .io.load import ImuOptions
+    from .workflows.calibrate_reference import run_reference
+    try:
+        opts = ImuOptions(axes=imu_axes, gyro_unit=gyro_unit, accel_unit=accel_unit)
+        summary = run_reference(imu, reference, out, imu_options=opts, lever_arm=lever_arm,
+                                mounting=mounting_used, window=window,
+                                g_sensitivity=g_sensitivity)
+    except (InputError, AlgorithmError, ValueError, OSError) as exc:
+        _fail(exc)
+    if as_json:
+        _emit_json(summary)
+        return
+    console.print(f"{summary['samples']} samples, {summary['info']['windows']} windows of "
+                  f"{summary['window_s']:g} s" + (" (used unit resampled to the reference "
+                                                   "times)" if summary["resampled"] else ""),
+                  markup=False, highlight=False)
+    for row in summary["coefficients"]:
+        console.print(f"  {row['parameter']} = {row['value']:+.6g} ± {row['sigma']:.2g}",
+                      markup=False, highlight=False)
+    if out is not None:
+        console.print(f"written {out}", markup=False, highlight=False)
+
+
 @calibrate_app.command("apply")
 def calibrate_apply_cmd(
     imu: Path = typer.Option(..., "--imu", help=_IMU_HELP),
