@@ -887,11 +887,15 @@ def study_damping(
 def _calibrate(what: str, imu: Path, segments: Optional[Path], lat: Optional[float],
                alt: float, out: Optional[Path], rate: Optional[float], as_json: bool,
                report: Optional[Path] = None, method: str = "pairs",
-               accel_unit: Optional[str] = None, gyro_unit: Optional[str] = None) -> None:
+               accel_unit: Optional[str] = None, gyro_unit: Optional[str] = None,
+               static_gyro_limit: Optional[float] = None,
+               static_accel_limit: Optional[float] = None) -> None:
     from .workflows.calibrate import run_calibrate
     try:
         summary = run_calibrate(what, imu, segments, out, lat=lat, alt=alt, rate=rate,
-                                method=method, accel_unit=accel_unit, gyro_unit=gyro_unit)
+                                method=method, accel_unit=accel_unit, gyro_unit=gyro_unit,
+                                static_gyro_limit=static_gyro_limit,
+                                static_accel_limit=static_accel_limit)
         if report is not None:
             from .report.command_reports import calibration_report
             summary["report"] = str(calibration_report(report, summary))
@@ -974,13 +978,19 @@ def _calibrate_command(what: str, doc: str) -> None:
             None, "--gyro-unit", help=_UNIT_HELP.format(q="gyro", ex="deg/s, rad/s",
                                                         counts="counts:131/(deg/s)",
                                                         default="deg/s (imucal), rad/s")),
+        static_gyro_limit: Optional[float] = typer.Option(
+            None, "--static-gyro-limit", help="Largest gyro scatter of a static segment "
+            "[deg/s] (default: 4 x the median scatter of the statics, at least 1)."),
+        static_accel_limit: Optional[float] = typer.Option(
+            None, "--static-accel-limit", help="Largest specific-force scatter of a static "
+            "segment [m/s^2] (default: from the data, like the gyro limit)."),
         report: Optional[Path] = typer.Option(
             None, "--report", help="Write an interactive HTML report to DIR/index.html "
             "(needs plotly: strapdown[report])."),
         as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
     ) -> None:
         _calibrate(what, imu, segments, lat, alt, out, rate, as_json, report, method,
-                   accel_unit, gyro_unit)
+                   accel_unit, gyro_unit, static_gyro_limit, static_accel_limit)
 
     command.__doc__ = doc
     calibrate_app.command(what)(command)

@@ -161,6 +161,31 @@ def test_static_segment_with_motion(sim, tmp_path):
     _check(tmp_path, imu, bad, "segment 'z_a': static segment with motion: rate scatter")
 
 
+def test_static_limits_from_the_data_hand_held(sim, tmp_path):
+    """Hand-held poses (1.2 deg/s of tremor on every static) pass with the limit taken from
+    the data, fail with the bench limit of 1 deg/s; a turn inside a static still fails,
+    and the message says it turns."""
+    from dataclasses import replace
+    from strapdown.calibration.session import static_limits
+    imu, doc = sim
+    rng = np.random.default_rng(3)
+    segs = _segments(tmp_path, doc)
+    tremor = np.zeros_like(imu.gyro)
+    for sg in segs:
+        if sg.kind == "static":
+            tremor[sg.start:sg.stop] = math.radians(1.2) * rng.standard_normal((sg.n, 3))
+    shaky = replace(imu, gyro=imu.gyro + tremor)
+    lim_g, _ = static_limits(segs, shaky)
+    assert math.radians(4.0) < lim_g < math.radians(6.0)      # 4 x the median 1.2 deg/s
+    validate_segments(segs, shaky)
+    with pytest.raises(InputError, match=r"limit 1\b.*--static-gyro-limit"):
+        validate_segments(segs, shaky, static_gyro_std=math.radians(1.0))
+    bad = {k: v for k, v in doc.items() if k != "x_rot"}
+    bad["z_a"] = {"start": doc["z_a"]["start"], "end": doc["x_rot"]["end"]}
+    msg = _check(tmp_path, shaky, bad, "segment 'z_a': static segment with motion")
+    assert "turns by 3" in msg                                # the 360 deg x turn
+
+
 def test_rotation_not_about_one_axis(tmp_path):
     imu, doc = simulate_session(np.random.default_rng(1), tilt_rot=math.radians(30))
     msg = _check(tmp_path, imu, doc, "segment 'y_rot': rotation not about one axis")

@@ -93,14 +93,17 @@ __all__ = ["Segment", "read_segments", "validate_segments", "read_session_imu",
            "read_session", "read_calibration_input", "parse_declared_unit", "counts_to_unit",
            "is_imucal_file", "ACCEL_METHODS", "EARTH_RATE",
            "read_calibration_imu", "calibrate_session", "static_means", "IMUCAL_COLUMNS",
-           "IMUCAL_RATE", "STATIC_GYRO_STD", "STATIC_ACCEL_STD", "OFF_AXIS_DEG", "MIN_SAMPLES"]
+           "IMUCAL_RATE", "STATIC_GYRO_STD", "STATIC_ACCEL_STD", "STATIC_LIMIT_FACTOR", "static_limits", "OFF_AXIS_DEG", "MIN_SAMPLES"]
 
 IMUCAL_COLUMNS = ("n_samples", "gyr_x", "gyr_y", "gyr_z", "acc_x", "acc_y", "acc_z")
 #: Sampling rate of the imucal example session [Hz].
 IMUCAL_RATE = 102.4
-#: Largest gyro scatter (1σ per axis) of a static segment [rad/s] (1 deg/s: MEMS noise at
-#: 100 Hz is ~0.05 deg/s, a hand-held tilt or a turn is tens of deg/s).
+#: Smallest limit of the gyro scatter (1σ per axis) of a static segment [rad/s] (1 deg/s:
+#: MEMS noise at 100 Hz is ~0.05 deg/s, a hand-held tilt or a turn is tens of deg/s); the
+#: limit used comes from the data (:func:`static_limits`).
 STATIC_GYRO_STD = math.radians(1.0)
+#: Data-derived static limits are this many times the median scatter of the statics.
+STATIC_LIMIT_FACTOR = 4.0
 #: Largest accelerometer scatter (1σ per axis) of a static segment [m/s^2].
 STATIC_ACCEL_STD = 0.3
 #: Largest off-axis integrated angle of a rotation [deg] (bias-corrected when the bias is
@@ -293,9 +296,24 @@ def read_segments(path: str | os.PathLike) -> list[Segment]:
     return segs
 
 
+def static_limits(segments: list[Segment], imu: ImuData) -> tuple[float, float]:
+    """Scatter limits of a static segment from the data: :data:`STATIC_LIMIT_FACTOR` times
+    the median over the static segments of their largest per-axis scatter, never below
+    :data:`STATIC_GYRO_STD` / :data:`STATIC_ACCEL_STD` (a hand-held pose shows 0.9-1.4
+    deg/s of tremor where a bench pose shows 0.05; a pose that is really a turn or a
+    tilt still stands out by an order of magnitude)."""
+    statics = [s for s in segments if s.kind == "static" and 0 <= s.start < s.stop <= len(imu)]
+    if not statics:
+        return STATIC_GYRO_STD, STATIC_ACCEL_STD
+    gs = np.median([imu.gyro[s.start:s.stop].std(axis=0).max() for s in statics])
+    as_ = np.median([imu.accel[s.start:s.stop].std(axis=0).max() for s in statics])
+    return (max(STATIC_GYRO_STD, STATIC_LIMIT_FACTOR * float(gs)),
+            max(STATIC_ACCEL_STD, STATIC_LIMIT_FACTOR * float(as_)))
+
+
 def validate_segments(segments: list[Segment], imu: ImuData, *, source: str | None = None,
-                      min_samples: int = MIN_SAMPLES, static_gyro_std: float = STATIC_GYRO_STD,
-                      static_accel_std: float = STATIC_ACCEL_STD,
+                      min_samples: int = MIN_SAMPLES, static_gyro_std: float | None = None,
+                      static_accel_std: float | None = None,
                       off_axis_deg: float = OFF_AXIS_DEG,
                       bias: NDArray | None = None) -> None:
     """Check the segments against the data; raise :class:`InputError` naming the segment.
@@ -304,7 +322,8 @@ def validate_segments(segments: list[Segment], imu: ImuData, *, source: str | No
     at least ``min_samples`` samples; no two segments overlapping; statics at
     rest (per-axis scatter of the rates below ``static_gyro_std`` [rad/s] and of
     the specific force below ``static_accel_std`` [m/s^2] -- scatter, not mean,
-    since the mean rate is the unknown bias); rotations about one axis (the
+    since the mean rate is the unknown bias; None: :func:`static_limits` from the
+    data); rotations about one axis (the
     integrated angle about the other two axes, after removing ``bias`` -- by
     default the mean of the static segments -- below ``off_axis_deg``, and the
     on-axis angle a full turn, within :data:`TURN_RANGE_DEG`).
@@ -337,15 +356,21 @@ def validate_segments(segments: list[Segment], imu: ImuData, *, source: str | No
                              "m/s^2: wrong accelerometer unit? declare it with --accel-unit "
                              "(g, m/s^2, or raw counts as counts:N/g, e.g. counts:16384/g)",
                              file=imu.source)
+    lim_g, lim_a = static_limits(segments, imu)
+    lim_g = lim_g if static_gyro_std is None else static_gyro_std
+    lim_a = lim_a if static_accel_std is None else static_accel_std
     for s in statics:
         g = imu.gyro[s.start:s.stop]
         a = imu.accel[s.start:s.stop]
         gs, as_ = g.std(axis=0), a.std(axis=0)
-        if np.any(gs > static_gyro_std) or np.any(as_ > static_accel_std):
+        if np.any(gs > lim_g) or np.any(as_ > lim_a):
+            turn = np.degrees(np.abs(g.sum(axis=0) * _interval(imu))).max()
             raise _seg_error(source, s.name, "static segment with motion: rate scatter "
                              f"{np.degrees(gs).round(3).tolist()} deg/s (limit "
-                             f"{math.degrees(static_gyro_std):.3g}), specific-force scatter "
-                             f"{as_.round(3).tolist()} m/s^2 (limit {static_accel_std:.3g})")
+                             f"{math.degrees(lim_g):.3g}), specific-force scatter "
+                             f"{as_.round(3).tolist()} m/s^2 (limit {lim_a:.3g}); it turns "
+                             f"by {turn:.3g} deg -- wrong segment bounds, or a hand-held "
+                             "pose (set --static-gyro-limit / --static-accel-limit)")
     if bias is None:
         bias = (np.mean([imu.gyro[s.start:s.stop].mean(axis=0) for s in statics], axis=0)
                 if statics else np.zeros(3))
@@ -638,7 +663,8 @@ def _inflate(cov: NDArray, factor) -> NDArray:
 def calibrate_session(data: ImuData, segments: list[Segment], lat: float | None = None,
                       alt: float = 0.0, *, g_sensitivity: bool = True,
                       source: str | None = None, method: str = "lsq",
-                      gyro: bool = True) -> ImuCalibration:
+                      gyro: bool = True, static_gyro_std: float | None = None,
+                      static_accel_std: float | None = None) -> ImuCalibration:
     r"""Calibrate accelerometers and gyros from a session (six statics + rotations, or
     statics + rate dwells).
 
@@ -670,7 +696,9 @@ def calibrate_session(data: ImuData, segments: list[Segment], lat: float | None 
     rejected (wrong label); the fit's own outliers are rejected too. Both are listed
     in ``info["rejected_poses"]`` (index among the statics, name, reason).
     ``gyro=False``: accelerometers only (no rotation or rate segments needed; the
-    result's ``gyro`` is None).
+    result's ``gyro`` is None). ``static_gyro_std`` [rad/s], ``static_accel_std``
+    [m/s^2]: the scatter limits of a static segment (None: from the data,
+    :func:`static_limits`).
 
     Returns
     -------
@@ -682,8 +710,9 @@ def calibrate_session(data: ImuData, segments: list[Segment], lat: float | None 
     if method not in ACCEL_METHODS:
         raise OptionError(f"accelerometer method must be one of {', '.join(ACCEL_METHODS)}, "
                           f"got {method!r}", "--method")
+    limits = {"static_gyro_std": static_gyro_std, "static_accel_std": static_accel_std}
     validate_segments(segments if gyro else [s for s in segments if s.kind == "static"],
-                      data, source=source)
+                      data, source=source, **limits)
     stat = static_means(data, segments)
     if len(stat["names"]) < 6:
         raise InputError(f"need at least 6 static positions, got {len(stat['names'])} "
@@ -777,7 +806,7 @@ def calibrate_session(data: ImuData, segments: list[Segment], lat: float | None 
             raise InputError(f"need three rotations (about x, y and z), got {len(rots)}",
                              file=source)
         # re-check the turns with the static bias, then find each axis
-        validate_segments(segments, data, source=source, bias=stage2.bias)
+        validate_segments(segments, data, source=source, bias=stage2.bias, **limits)
         axes = [s.axis if s.axis is not None
                 else int(np.argmax(np.abs(s.extra["integrated_deg"]))) for s in rots]
         if sorted(axes) != [0, 1, 2]:

@@ -22,6 +22,8 @@ those turns; it confirms the correction path, not the accuracy).
 """
 from __future__ import annotations
 
+import math
+
 from pathlib import Path
 from typing import Any
 
@@ -70,15 +72,17 @@ def session_checks(imu: ImuData, segments, cal: ImuCalibration | None, g: float
 def run_calibrate(what: str, imu_path: str | Path, segments_path: str | Path | None = None,
                   out: str | Path | None = None, lat: float | None = None, alt: float = 0.0,
                   rate: float | None = None, *, method: str = DEFAULT_METHOD,
-                  accel_unit: str | None = None, gyro_unit: str | None = None
-                  ) -> dict[str, Any]:
+                  accel_unit: str | None = None, gyro_unit: str | None = None,
+                  static_gyro_limit: float | None = None,
+                  static_accel_limit: float | None = None) -> dict[str, Any]:
     """Calibrate ``what`` (``"accel"``, ``"gyro"`` or ``"session"`` = both) and write the
     TOML ``out`` (if given). Returns the summary (coefficients, σ, checks, rejected poses).
 
     ``segments_path`` may be None for an annotated imucal session (``part`` column: the
     segments come from its labels). ``method``: the accelerometer method
     (:data:`~strapdown.calibration.session.ACCEL_METHODS`); ``accel``: no gyro segments
-    needed."""
+    needed. ``static_gyro_limit`` [deg/s], ``static_accel_limit`` [m/s^2]: the scatter
+    limits of a static segment (default: from the data)."""
     if what not in ("accel", "gyro", "session"):
         raise ValueError(f"what must be accel, gyro or session, got {what!r}")
     imu, part_segments, notes = read_calibration_input(imu_path, rate=rate,
@@ -94,7 +98,10 @@ def run_calibrate(what: str, imu_path: str | Path, segments_path: str | Path | N
         raise OptionError(f"{imu_path} has no 'part' column naming the segments: give the "
                           "segments JSON with --segments", "--segments")
     cal = calibrate_session(imu, segments, lat=lat, alt=alt, source=seg_source,
-                            method=method, gyro=what != "accel")
+                            method=method, gyro=what != "accel",
+                            static_gyro_std=None if static_gyro_limit is None
+                            else math.radians(static_gyro_limit),
+                            static_accel_std=static_accel_limit)
     rejected = cal.info.pop("rejected_poses", [])
     keep = ImuCalibration(gyro=cal.gyro if what in ("gyro", "session") else None,
                           accel=cal.accel if what in ("accel", "session") else None,
