@@ -186,6 +186,22 @@ def test_static_limits_from_the_data_hand_held(sim, tmp_path):
     assert "turns by 3" in msg                                # the 360 deg x turn
 
 
+def test_turn_direction_in_the_imucal_form(sim, tmp_path):
+    """The imucal segments form may give the signed turn (angle_deg) like the generic one;
+    a direction the data contradict is a named error, the right one calibrates."""
+    imu, doc = sim
+    signs = {"x_rot": -360, "y_rot": -360, "z_rot": 360}      # as simulated
+    good = {k: (dict(v, angle_deg=signs[k]) if k in signs else v) for k, v in doc.items()}
+    segs = _segments(tmp_path, good)
+    assert [math.degrees(s.angle) for s in segs if s.kind == "rotation"] == [-360, -360, 360]
+    validate_segments(segs, imu)
+    bad = dict(good, z_rot=dict(doc["z_rot"], angle_deg=-360))
+    _check(tmp_path, imu, bad, "segment 'z_rot': rotation about z integrates to 36.* the turn "
+                               "direction")
+    with pytest.raises(InputError, match="'angle_deg' must be a non-zero number"):
+        _segments(tmp_path, dict(doc, x_rot=dict(doc["x_rot"], angle_deg=0)))
+
+
 def test_rotation_not_about_one_axis(tmp_path):
     imu, doc = simulate_session(np.random.default_rng(1), tilt_rot=math.radians(30))
     msg = _check(tmp_path, imu, doc, "segment 'y_rot': rotation not about one axis")

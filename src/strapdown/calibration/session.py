@@ -14,7 +14,8 @@ imucal form (``example_ferraris_session_list.json``)
     specific force ``f = -g_vec``, so the axis pointing up reads about ``+g``.
     The rotations are full turns about the vertical with that axis up (the mean
     ``acc_x`` over ``x_rot`` is +10.3 m/s^2), sign free (the example turns
-    are negative).
+    are negative) unless the entry gives the signed turn ``"angle_deg"``
+    (e.g. ``{"start": s, "end": e, "angle_deg": -360}``), as in the generic form.
 generic form
     ``[{"name": "...", "kind": "static" | "rotation" | "rate", "start": s,
     "stop": e, ...}, ...]`` with optional ``"orientation"`` for statics
@@ -197,6 +198,14 @@ def _parse_orientation(source, name, v) -> NDArray:
                      "3-vector")
 
 
+def _angle_field(src: str, name: str, a) -> float:
+    """``angle_deg`` of a rotation (its signed turn, i.e. the direction) [rad]."""
+    if isinstance(a, bool) or not isinstance(a, (int, float)) or a == 0 or not math.isfinite(a):
+        raise _seg_error(src, name, f"'angle_deg' must be a non-zero number (the signed turn, "
+                         f"e.g. -360 for a clockwise turn seen from above the axis), got {a!r}")
+    return math.radians(a)
+
+
 def read_segments(path: str | os.PathLike) -> list[Segment]:
     """Read a segments JSON file (imucal or generic form, module notes).
 
@@ -222,10 +231,10 @@ def read_segments(path: str | os.PathLike) -> list[Segment]:
         for name, entry in doc.items():
             if not isinstance(entry, dict):
                 raise _seg_error(src, name, "expected an object {\"start\": .., \"end\": ..}")
-            unknown = set(entry) - {"start", "end", "stop"}
+            unknown = set(entry) - {"start", "end", "stop", "angle_deg"}
             if unknown:
                 raise _seg_error(src, name, f"unknown key '{sorted(unknown)[0]}'; expected "
-                                 "'start' and 'end'")
+                                 "'start' and 'end' (and 'angle_deg' for a rotation)")
             start = _int_field(src, name, entry, "start")
             stop = _int_field(src, name, entry, "end" if "end" in entry else "stop")
             if name in _IMUCAL_STATIC:
@@ -234,7 +243,10 @@ def read_segments(path: str | os.PathLike) -> list[Segment]:
                 up[ax] = sign
                 segs.append(Segment(name, "static", start, stop, up=up))
             elif name in _IMUCAL_ROT:
-                segs.append(Segment(name, "rotation", start, stop, axis=_IMUCAL_ROT[name]))
+                seg = Segment(name, "rotation", start, stop, axis=_IMUCAL_ROT[name])
+                if "angle_deg" in entry:
+                    seg.angle = _angle_field(src, name, entry["angle_deg"])
+                segs.append(seg)
             else:
                 raise _seg_error(src, name, "unknown imucal segment name; expected x_p, x_a, "
                                  "y_p, y_a, z_p, z_a, x_rot, y_rot, z_rot (or use the generic "
@@ -263,11 +275,7 @@ def read_segments(path: str | os.PathLike) -> list[Segment]:
             if kind == "static" and "orientation" in entry:
                 seg.up = _parse_orientation(src, name, entry["orientation"])
             if kind == "rotation" and "angle_deg" in entry:
-                a = entry["angle_deg"]
-                if isinstance(a, bool) or not isinstance(a, (int, float)) or a == 0:
-                    raise _seg_error(src, name, f"'angle_deg' must be a non-zero number, got "
-                                     f"{a!r}")
-                seg.angle = math.radians(a)
+                seg.angle = _angle_field(src, name, entry["angle_deg"])
             if kind == "rate":
                 r = entry.get("rate_deg_s")
                 if isinstance(r, (int, float)) and not isinstance(r, bool):
@@ -395,6 +403,11 @@ def validate_segments(segments: list[Segment], imu: ImuData, *, source: str | No
             raise _seg_error(source, s.name, f"rotation about {_AXES[ax]} integrates to "
                              f"{ang[ax]:.1f} deg; expected a full turn of ±{expected:g} deg "
                              f"(accepted {lo:g}..{hi:g}){hint}")
+        if s.angle is not None and np.sign(ang[ax]) != np.sign(s.angle):
+            raise _seg_error(source, s.name, f"rotation about {_AXES[ax]} integrates to "
+                             f"{ang[ax]:.1f} deg, but the segment says angle_deg = "
+                             f"{math.degrees(s.angle):g}: the turn direction (or the sign of "
+                             "the gyro axis) is the other way")
         s.extra["integrated_deg"] = ang
 
 
