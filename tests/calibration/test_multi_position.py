@@ -63,7 +63,7 @@ def test_pipeline_within_3_sigma():
 def test_accel_sigma_matches_monte_carlo():
     z = np.array([_z_accel(calibrate_accel_norm(_means(s, _true_intervals(s)), G), s)
                   for s in (simulate(100 + k, n_poses=16, params_seed=7)
-                            for k in range(60))])
+                            for k in range(100))])
     rms = np.sqrt(np.mean(z ** 2))
     assert 0.8 < rms < 1.25, rms
     per = np.sqrt(np.mean(z ** 2, axis=0))
