@@ -81,11 +81,9 @@ def test_gyro_sigma_matches_monte_carlo():
     z = np.array(zs)
     rms = np.sqrt(np.mean(z[:, :9] ** 2))
     assert 0.8 < rms < 1.25, rms
-    # the bias sigma (white noise over the static samples) against its spread: still
-    # conservative here (0.77 over these 30 seeds; the hand tremor's share of the interval
-    # means is not modelled) -- issue 15 asks for 0.8-1.25, not reached yet
+    # the bias sigma (white noise + the tremor's share of the mean) against its spread
     rms_b = np.sqrt(np.mean(z[:, 9:] ** 2))
-    assert 0.7 < rms_b < 1.25, rms_b
+    assert 0.8 < rms_b < 1.25, rms_b
     assert np.all(np.abs(z) < 4.5)
 
 

@@ -22,7 +22,8 @@ matrix with no preferred sensor axis). 9 unknowns, solved by Levenberg-Marquardt
 
 Gyro between poses (:func:`calibrate_gyro_between_poses`, Tedaldi sec. IV-C): the
 bias ``b_g`` is the mean gyro over all static samples (the vertical Earth rate
-``Omega sin(lat) f/|f|`` removed when ``lat`` is given). For transition ``k``
+``Omega sin(lat) f/|f|`` removed when ``lat`` is given), its variance white noise
+plus the tremor's share (:func:`_static_mean_variance`). For transition ``k``
 (end of static interval ``k`` to the start of ``k+1``) the corrected rate is
 integrated to ``dC_k = prod exp([theta_i]x)``, ``theta_i = (w_i + w_{i+1}) dt/2 +
 (w_i dt) x (w_{i+1} dt)/12`` (trapezoid with the two-sample coning term, products
@@ -381,6 +382,33 @@ def _basis(d):
     return np.stack([e1, np.cross(d, e1)], axis=1)           # (m, 2, 3)
 
 
+def _static_mean_variance(u: NDArray, ivs: list[tuple[int, int]], dt: float) -> NDArray:
+    r"""Variance of the mean rate over all static samples: white noise plus hand tremor.
+
+    .. math:: \sigma_b^2 = \frac{\sigma_n^2}{N} + \frac{2}{T^2} \sum_k
+              \operatorname{var}(\theta_k)
+
+    The white noise ``sigma_n^2`` from the fourth differences of the rates within the
+    intervals (``var(Δ^4 u) = C(8,4) sigma_n^2`` for white noise; a tremor at 3-12 Hz
+    sampled at 100 Hz is suppressed by ``(2 sin(pi f / f_s))^8 <= 0.02``;
+    Hall, Kay & Titterington, Biometrika 77, 1990, difference-based variance
+    estimation). The tremor leaves in the mean only the change of the wobble angle
+    over each interval, ``Δθ_k / T``: ``θ_k`` is the integral of the detrended rate
+    within interval ``k`` and ``2 var(θ_k)`` the variance of its end-to-end change;
+    ``N`` samples and ``T`` seconds in all intervals. (The spread of the interval means
+    counts the tremor's high-frequency rate instead and overstates the σ ~1.3x on
+    hand-held poses; the noise term alone understates it ~1.2x.)
+    """
+    n = sum(b - a for a, b in ivs)
+    d4 = np.concatenate([np.diff(u[a:b], n=4, axis=0) for a, b in ivs])
+    var_n = (d4 ** 2).mean(axis=0) / 70.0                      # C(8, 4) = 70
+    var_theta = np.zeros(3)
+    for a, b in ivs:
+        theta = np.cumsum(u[a:b] - u[a:b].mean(axis=0), axis=0) * dt
+        var_theta += 2.0 * theta.var(axis=0)
+    return var_n / n + var_theta / (n * dt) ** 2
+
+
 def calibrate_gyro_between_poses(t: ArrayLike, gyro: ArrayLike, accel_calibrated: ArrayLike,
                                  intervals, *, earth_rate: float | None = None,
                                  lat: float | None = None, model: str = "full",
@@ -435,12 +463,7 @@ def calibrate_gyro_between_poses(t: ArrayLike, gyro: ArrayLike, accel_calibrated
         fs = f[stat]
         corr = om * np.sin(lat) * fs / np.linalg.norm(fs, axis=1, keepdims=True)
     bias = (u[stat] - corr).mean(axis=0)
-    # its variance: the white noise of the static samples over their number; the noise
-    # variance from first differences within the intervals (var(u_k+1 - u_k) = 2 var(n)),
-    # which the slow hand tremor barely reaches -- the spread of the interval means would
-    # count the tremor and overstate the sigma (by ~1.25x in the hand-held simulation)
-    diffs = np.concatenate([np.diff(u[a:b], axis=0) for a, b in ivs])
-    var_b = diffs.var(axis=0) / 2.0 / stat.size
+    var_b = _static_mean_variance(u, ivs, float(np.median(dt)))
     if om is not None:
         var_b = var_b + (om * np.cos(lat)) ** 2 / 3
     # transitions: from the end of interval k to the start of k+1
