@@ -1126,6 +1126,10 @@ def calibrate_reference_cmd(
     for row in summary["coefficients"]:
         console.print(f"  {row['parameter']} = {row['value']:+.6g} ± {row['sigma']:.2g}",
                       markup=False, highlight=False)
+    for o in summary["outlier_windows"]:
+        console.print(f"outlier window #{o['window']} ({o['triad']}, t = {o['t0']:.2f}.."
+                      f"{o['t1']:.2f} s): {o['normalized']:.1f} x RMS (kept)", markup=False,
+                      highlight=False)
     if out is not None:
         console.print(f"written {out}", markup=False, highlight=False)
 

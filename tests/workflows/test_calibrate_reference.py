@@ -64,6 +64,9 @@ def test_reference_calibration_within_3_sigma(tmp_path):
     assert res.exit_code == 0, res.output
     s = json.loads(res.stdout)
     assert np.allclose(s["lever_arm_m"], LEVER, atol=0.05)
+    # the residual report: RMS per axis near the noise of a 1 s window mean, no outlier
+    assert np.all(np.asarray(s["residual_rms"]["gyro"]) < 1e-4)
+    assert s["outlier_windows"] == []
     cal = load_calibration(out)
     for triad, K, b in ((cal.gyro, Kg, bg), (cal.accel, Ka, ba)):
         sd = np.sqrt(np.diagonal(triad.covariance))[:12]
@@ -83,6 +86,19 @@ def test_reference_calibration_within_3_sigma(tmp_path):
     for r in s2["coefficients"]:
         if r["parameter"].startswith(("gyro.K", "accel.K")):
             assert abs(r["value"] - a[r["parameter"]]["value"]) < 3 * a[r["parameter"]]["sigma"]
+
+
+def test_a_disturbed_window_is_listed(tmp_path):
+    ref, used, _, t, ug, ua = _session(tmp_path, SEGS)
+    ua = ua.copy()
+    k = np.searchsorted(t, t[0] + 40.2)
+    ua[k:k + 50] += np.array([0.0, 0.05, 0.0]) * 0.01     # 5 m/s^2 bump for 0.5 s
+    bad = _write(tmp_path / "bump.csv", t, ug, ua)
+    res = runner.invoke(app, ["calibrate", "reference", "--imu", str(bad), "--reference",
+                              str(ref), "--mounting-used", "2,-3,30", "--json"])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)["outlier_windows"]
+    assert any(o["triad"] == "accel" and o["t0"] <= t[0] + 40.2 <= o["t1"] + 1 for o in out)
 
 
 def test_level_flight_does_not_determine_k(tmp_path):

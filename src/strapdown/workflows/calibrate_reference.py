@@ -8,7 +8,9 @@ differenced (exact for increments that are constant over a sample, second order
 otherwise; the records must overlap by at least :data:`MIN_WINDOWS` windows).
 :func:`strapdown.calibration.reference.calibrate_against_reference` then solves
 for ``K_g, b_g, (G), K_a, b_a``, the mounting and the lever arm (thesis 3.5;
-Titterton & Weston ch. 15), each with its σ, and the calibration TOML is written.
+Titterton & Weston ch. 15), each with its σ, and the calibration TOML is written. The
+residual report gives the RMS per triad and axis and lists the windows more than
+:data:`OUTLIER_SIGMA` RMS off (:func:`window_residuals`; nothing is dropped).
 """
 from __future__ import annotations
 
@@ -23,7 +25,8 @@ from ..calibration.reference import ObservabilityError, calibrate_against_refere
 from ..errors import AlgorithmError, InputError
 from ..io.load import ImuOptions, load_imu
 
-__all__ = ["MIN_WINDOWS", "resample_increments", "run_reference"]
+__all__ = ["MIN_WINDOWS", "OUTLIER_SIGMA", "resample_increments", "run_reference",
+           "window_residuals"]
 
 #: Fewest averaging windows the overlap of the two records must hold.
 MIN_WINDOWS = 20
@@ -54,6 +57,34 @@ def _vector(text: str | None, option: str, scale: float = 1.0) -> np.ndarray | N
         from ..errors import OptionError
         raise OptionError(f"'{text}': expected three comma-separated numbers", option)
     return v * scale
+
+
+#: Normalised window residual above which a window is listed as an outlier (not dropped).
+OUTLIER_SIGMA = 4.0
+
+
+def window_residuals(res) -> tuple[dict[str, np.ndarray], list[dict[str, Any]]]:
+    """Residuals of every averaging window under the estimated model, and the windows whose
+    residual exceeds :data:`OUTLIER_SIGMA` times its axis's RMS (listed, never dropped).
+
+    ``r_g = ubar_g - K_g C_ur wbar - b_g - G C_ur y``, ``r_a = ubar_a - K_a C_ur (fbar + L l)
+    - b_a`` (module notes of :mod:`strapdown.calibration.reference`).
+    """
+    wd, cal, c_ur = res.windows, res.calibration, res.mat_ur
+    y = wd.f + np.einsum("nij,j->ni", wd.lever, res.lever_arm)
+    pred_g = wd.w @ (cal.gyro.matrix @ c_ur).T + cal.gyro.bias
+    if cal.gyro.g_sensitivity is not None:
+        pred_g = pred_g + y @ (cal.gyro.g_sensitivity @ c_ur).T
+    pred_a = y @ (cal.accel.matrix @ c_ur).T + cal.accel.bias
+    residuals = {"gyro": wd.u_gyro - pred_g, "accel": wd.u_accel - pred_a}
+    outliers = []
+    for name, r in residuals.items():
+        rms = np.sqrt(np.mean(r ** 2, axis=0))
+        z = np.abs(r) / np.where(rms > 0, rms, np.inf)
+        for k in np.flatnonzero(z.max(axis=1) > OUTLIER_SIGMA):
+            outliers.append({"triad": name, "window": int(k), "t0": float(wd.t0[k]),
+                             "t1": float(wd.t1[k]), "normalized": float(z[k].max())})
+    return residuals, outliers
 
 
 def run_reference(imu_path: str | Path, reference_path: str | Path,
@@ -116,6 +147,7 @@ def run_reference(imu_path: str | Path, reference_path: str | Path,
     if out is not None:
         save_calibration(res.calibration, out)
     sigma = res.sigma
+    residuals, outliers = window_residuals(res)
     summary: dict[str, Any] = {
         "command": "calibrate reference", "imu": str(imu_path),
         "reference": str(reference_path), "samples": int(t.size),
@@ -123,6 +155,8 @@ def run_reference(imu_path: str | Path, reference_path: str | Path,
         "mounting_deg": np.degrees(res.mounting), "lever_arm_m": res.lever_arm,
         "coefficients": [{"parameter": n, "value": float(v), "sigma": float(sigma[n])}
                          for n, v in zip(res.names, res.estimate)],
+        "residual_rms": {k: np.sqrt(np.mean(v ** 2, axis=0)) for k, v in residuals.items()},
+        "outlier_windows": outliers,
         "out": None if out is None else str(out)}
     for name in ("accel", "gyro"):
         tr = getattr(res.calibration, name)
