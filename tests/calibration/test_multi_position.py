@@ -60,6 +60,21 @@ def test_pipeline_within_3_sigma():
     assert gyr.report()["estimated"].sum() == 12
 
 
+def test_accel_sigma_with_pose_sigma_matches_monte_carlo():
+    """With each pose's sigma from its own |f| scatter (as calibrate multi-position does)
+    the reported sigma has no few-degrees-of-freedom inflation: RMS error/sigma ~1."""
+    zs = []
+    for s in (simulate(100 + k, n_poses=16, params_seed=7) for k in range(100)):
+        ivs = _true_intervals(s)
+        sig = np.array([np.std(np.linalg.norm(s.accel[a:b], axis=1)) / np.sqrt(b - a)
+                        for _, _, a, b in ivs])
+        zs.append(_z_accel(calibrate_accel_norm(_means(s, ivs), G, sigma=sig), s))
+    z = np.array(zs)
+    assert 0.8 < np.sqrt(np.mean(z ** 2)) < 1.25
+    per = np.sqrt(np.mean(z ** 2, axis=0))
+    assert np.all((per > 0.8) & (per < 1.25)), per
+
+
 def test_accel_sigma_matches_monte_carlo():
     z = np.array([_z_accel(calibrate_accel_norm(_means(s, _true_intervals(s)), G), s)
                   for s in (simulate(100 + k, n_poses=16, params_seed=7)

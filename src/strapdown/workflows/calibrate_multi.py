@@ -11,7 +11,8 @@ turned by hand between them. :func:`run_multi_position`
    (:func:`strapdown.calibration.static_detect.detect_static_intervals`:
    threshold from the initial static interval, gyro limits from the data);
 3. calibrates the accelerometers by the norm method, no orientations needed
-   (:func:`strapdown.calibration.multi_position.calibrate_accel_norm`);
+   (:func:`strapdown.calibration.multi_position.calibrate_accel_norm`; each pose
+   weighted by the standard error of its ``|f|``, from its own scatter);
 4. calibrates the gyros from the rotations between consecutive poses
    (:func:`~strapdown.calibration.multi_position.calibrate_gyro_between_poses`;
    the vertical Earth rate removed with ``lat``), unless ``gyro=False``;
@@ -102,7 +103,12 @@ def run_multi_position(imu_path: str | Path, out: str | Path | None = None, *,
     span = None if init_static is None else (float(t[0]), float(t[0]) + init_static)
     det = detect_static_intervals(t, w, f, init_static=span, min_duration=min_duration)
     f_means = np.array([f[i0:i1].mean(axis=0) for _, _, i0, i1 in det.intervals])
-    acc = calibrate_accel_norm(f_means, g, model=model)
+    # the standard error of each pose's |f| from its own scatter (hand tremor turns f but
+    # leaves |f|): known per-pose sigma instead of one fitted from the residuals, whose
+    # few degrees of freedom would make the reported sigma ~13 % optimistic
+    f_sigma = np.array([np.std(np.linalg.norm(f[i0:i1], axis=1)) / np.sqrt(i1 - i0)
+                        for _, _, i0, i1 in det.intervals])
+    acc = calibrate_accel_norm(f_means, g, sigma=f_sigma, model=model)
     cal = ImuCalibration(accel=acc.calibration)
     summary: dict[str, Any] = {
         "command": "calibrate multi-position", "imu": str(imu_path),
