@@ -70,3 +70,20 @@ def test_parquet_from_simulate_everywhere(tmp_path):
     res = runner.invoke(app, ["align", "--imu", str(imu), "--lat", "45", "--json"])
     assert res.exit_code in (0, 3), res.output
     assert "Traceback" not in res.output
+
+
+@pytest.mark.skipif(not (WALK / "imu_1730.csv.tag").is_file(), reason="rtklib-walk not found")
+def test_nmea_without_date_needs_gnss_date(tmp_path):
+    """GGA carries no date: the error names --gnss-date, which is then used."""
+    body = "GPGGA,173021.75,4005.80150,N,10508.83000,W,4,12,0.6,1601.4,M,-21.4,M,,"
+    check = 0
+    for ch in body.encode():
+        check ^= ch
+    nmea = tmp_path / "gga.nmea"
+    nmea.write_text(f"${body}*{check:02X}\r\n")
+    base = ["navigate", "--imu", str(WALK / "imu_1730.csv"), *IMU_DECL, "--gnss", str(nmea),
+            "--out", str(tmp_path / "o.csv")]
+    res = runner.invoke(app, base)
+    assert res.exit_code == 2 and "--gnss-date" in res.output, res.output
+    res = runner.invoke(app, base + ["--gnss-date", "2025-08-28"])
+    assert res.exit_code == 2 and "no date" not in res.output, res.output

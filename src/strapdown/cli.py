@@ -153,6 +153,9 @@ def navigate(
     gnss_format: Optional[str] = typer.Option(
         None, "--gnss-format", help="Force the GNSS reader: csv, pos, nmea (e.g. the NMEA "
         "sentences of a UBX log), ubx, kf-gins, rosbag, navego (default: found by content)."),
+    gnss_date: Optional[str] = typer.Option(
+        None, "--gnss-date", help="UTC date YYYY-MM-DD of the first epoch of an NMEA log "
+        "without RMC/ZDA sentences (with --gnss)."),
     baro: Optional[Path] = typer.Option(
         None, "--baro", help="Barometric height CSV (t, alt [, sigma_alt]) (with --gnss)."),
     report: Optional[Path] = typer.Option(
@@ -216,6 +219,7 @@ def navigate(
                                                ("--odometer", odometer),
                                                ("--baro", baro),
                                                ("--gnss-format", gnss_format),
+                                               ("--gnss-date", gnss_date),
                                                ("--time-offset", time_offset),
                                                ("--allow-degraded", allow_degraded or None))
                           if v is not None]
@@ -251,7 +255,8 @@ def navigate(
                     truth=truth, source=source, odometer_path=odometer,
                     calibration=calibration, time_offset=time_offset,
                     imu_options=imu_options, baro_path=baro, report=report,
-                    gnss_format=gnss_format, progress=progress.update)
+                    gnss_format=gnss_format, gnss_date=gnss_date,
+                    progress=progress.update)
     except (InputError, AlgorithmError, ValueError, OSError, NotImplementedError) as exc:
         _fail(exc)
     health = summary.get("health") or {}

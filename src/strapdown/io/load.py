@@ -291,6 +291,9 @@ def load_imu(path: str | os.PathLike, opts: ImuOptions | None = None) -> ImuData
     elif fmt in _GNSS_TEXT:
         raise InputError(f"this is a GNSS solution file ({fmt}), not an IMU record; give it "
                          "with --gnss", file=name)
+    elif fmt == "motion-def":
+        raise InputError("this is a gnss-ins-sim motion definition, not an IMU record; "
+                         "simulate it with strapdown simulate", file=name)
     elif fmt == "mat73":
         raise InputError("a MATLAB 7.3 (HDF5) file; save it with save(..., '-v7') or read "
                          "it with h5py and write a CSV", file=name)
@@ -404,6 +407,9 @@ def data_kind(path: str | os.PathLike) -> str:
         return "gnss"
     if fmt in ("psins-imu",):
         return "imu"
+    if fmt == "motion-def":
+        raise InputError("a gnss-ins-sim motion definition holds no data to convert; "
+                         "simulate it with strapdown simulate", file=name)
     if fmt in ("csv", "parquet"):
         from strapdown.io._csv import CsvTable
         names = set(CsvTable.open(name).names)

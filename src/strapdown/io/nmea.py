@@ -443,7 +443,8 @@ def _assign_days(name, epochs, date_arg) -> np.ndarray:
     if anchor is None:
         if date_arg is None:
             raise InputError("no date: the file has no RMC or ZDA sentence with a date; pass "
-                             "date='YYYY-MM-DD' (the UTC date of the first epoch)", file=name)
+                             "date='YYYY-MM-DD' (the UTC date of the first epoch; --gnss-date on the "
+                             "command line)", file=name)
         anchor, own = 0, [date_arg] + own[1:]
     elif date_arg is not None and anchor > 0:
         own = [date_arg] + own[1:]

@@ -310,7 +310,9 @@ def read_rtklib_imu_log(path: str | os.PathLike, tag: str | os.PathLike | None =
     need = ("accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z", "counter")
     missing = [c for c in need if c not in columns]
     if missing:
-        raise ValueError(f"columns must include {', '.join(need)}; missing {missing}")
+        from strapdown.errors import OptionError
+        raise OptionError(f"the fields of a raw IMU log must include {', '.join(need)}; "
+                          f"missing {', '.join(missing)}", "--columns")
     code = normalize_axes(imu_axes)
     name = os.fspath(path)
     tag_path = os.fspath(tag) if tag is not None else name + ".tag"

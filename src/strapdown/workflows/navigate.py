@@ -431,7 +431,8 @@ _GNSS_USED = _GNSS_VALUES + ("stale", "t_received")
 
 def prepare_gnss(path: str | Path, t0: float, t1: float, table: Mapping[str, Any], *,
                  time_origin: str | None = None, gps_week: int | None = None,
-                 fmt: str | None = None) -> tuple[pd.DataFrame, dict[str, Any]]:
+                 fmt: str | None = None, date: str | None = None
+                 ) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Read and check GNSS fixes for :func:`integrate`.
 
     Any format of :func:`strapdown.io.load.load_gnss`; its readers check order,
@@ -444,7 +445,7 @@ def prepare_gnss(path: str | Path, t0: float, t1: float, table: Mapping[str, Any
     """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", StaleEpochWarning)
-        gnss = load_gnss(path, fmt=fmt)
+        gnss = load_gnss(path, fmt=fmt, date=date)
     gnss, converted = _on_imu_time_scale(gnss, time_origin, gps_week)
     for c in [c for c in gnss.columns if c not in _GNSS_USED]:
         del gnss[c]
@@ -660,7 +661,8 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
                        imu_options: ImuOptions | None = None,
                        baro_path: str | Path | None = None,
                        report: str | Path | None = None,
-                       gnss_format: str | None = None, progress=None) -> dict[str, Any]:
+                       gnss_format: str | None = None, gnss_date: str | None = None,
+                       progress=None) -> dict[str, Any]:
     """INS/GNSS navigation: read the inputs, run :func:`integrate`, write the outputs.
 
     ``init``: the ``--init`` text; None, ``auto`` or a partial line (empty
@@ -689,7 +691,8 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
     left. ``report``: a folder for the HTML report
     (:func:`strapdown.report.navigation_report.navigation_report`).
 
-    ``progress``: ``progress(done, total)`` over the IMU samples of the filter run
+    ``gnss_date``: the UTC date of an NMEA log without dates. ``progress``:
+    ``progress(done, total)`` over the IMU samples of the filter run
     (:meth:`strapdown.progress.JobProgress.update`). ``gnss_format``: overrides the detection of the GNSS file's format
     (:data:`strapdown.io.load.GNSS_FORMATS`). ``imu_options``: declarations for the
     IMU file (:class:`ImuOptions`: format options, units, mounting). ``baro_path``:
@@ -711,7 +714,7 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
     t, dth, dv = imu_increments(imu)
     gnss, ginfo = prepare_gnss(gnss_path, float(t[0]), float(t[-1]), integration,
                                time_origin=imu.time_origin, gps_week=imu.gps_week,
-                               fmt=gnss_format)
+                               fmt=gnss_format, date=gnss_date)
     cfg, sensor_info = data_integration_config(
         t, dth, dv, gnss, integration, overrides, source=source,
         coning_samples=overrides.get("coning_samples") or navigator.get("coning_samples"))

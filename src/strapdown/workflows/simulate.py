@@ -127,6 +127,11 @@ def read_scenario_doc(path: str | Path) -> dict[str, Any]:
         raise InputError("scenario file not found", file=path) from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"invalid TOML: {exc}", file=path) from None
+    except UnicodeDecodeError:
+        from ..io.detect import describe_binary, sniff
+        raise InputError(f"{describe_binary(sniff(path))} or not UTF-8 text; expected a "
+                         "scenario TOML file (or a gnss-ins-sim motion definition CSV)",
+                         file=path) from None
 
 
 def load_scenario(path: str | Path) -> Scenario:
