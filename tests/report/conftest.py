@@ -204,7 +204,7 @@ def static_imu(tmp_path_factory):
 @pytest.fixture(scope="session")
 def command_reports(tmp_path_factory, static_imu):
     """``--report`` pages of align (analytic, fine), allan, calibrate session and
-    montecarlo, written by the command line; name -> (index.html, JSON output)."""
+    multi-position, montecarlo, written by the command line; name -> (index.html, JSON output)."""
     d = tmp_path_factory.mktemp("cmd")
     out = {}
     for method in ("analytic", "fine"):
@@ -224,7 +224,7 @@ def command_reports(tmp_path_factory, static_imu):
     out["allan"] = (d / "allan" / "index.html", json.loads(r.stdout))
     sys.path.insert(0, str(ROOT / "tests" / "calibration"))
     from test_session import simulate_session
-    from strapdown.io.imu_csv import write_imu
+    from strapdown.io.imu_csv import ImuData, write_imu
 
     imu, doc = simulate_session(np.random.default_rng(3))
     write_imu(imu, d / "cal_imu.csv")
@@ -233,6 +233,13 @@ def command_reports(tmp_path_factory, static_imu):
                d / "segments.json", "--out", d / "cal.toml", "--report", d / "calibrate",
                "--json")
     out["calibrate"] = (d / "calibrate" / "index.html", json.loads(r.stdout))
+    from handheld import simulate as simulate_handheld
+    hh = simulate_handheld(seed=2, n_poses=12)
+    write_imu(ImuData(t=hh.t, kind="rates", gyro=hh.gyro, accel=hh.accel),
+              d / "multi.csv")
+    r = invoke("calibrate", "multi-position", "--imu", d / "multi.csv", "--report",
+               d / "multi", "--json")
+    out["multi_position"] = (d / "multi" / "index.html", json.loads(r.stdout))
     (d / "mc.toml").write_text(MC_TOML)
     r = invoke("montecarlo", d / "mc.toml", "-n", 3, "--executor", "serial", "--out",
                d / "mc", "--report", d / "mc_report", "--json")

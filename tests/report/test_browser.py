@@ -62,7 +62,7 @@ def _open(browser, path: Path, width: int):
 
 # the navigation page of the simulated car drive stands for the navigation reports
 NAMES = ["car_drive", "align_analytic", "align_fine", "allan",
-         "calibrate", "montecarlo"]
+         "calibrate", "multi_position", "montecarlo"]
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -157,6 +157,7 @@ def test_montecarlo_nees_bounds():
 @pytest.mark.parametrize("name, figures, heading", [
     ("align_analytic", 1, "Convergence"), ("align_fine", 1, "Convergence"),
     ("allan", 2, "Allan deviation: gyro"), ("calibrate", 2, "Static residuals"),
+    ("multi_position", 2, "Rotation residuals between poses"),
     ("montecarlo", 3, "NEES")])
 def test_command_reports(command_reports, name, figures, heading):
     path, out = command_reports[name]
