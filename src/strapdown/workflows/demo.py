@@ -301,6 +301,10 @@ class FlightRun:
         return self.scenario.profile.trajectory(np.asarray(t, float))
 
 
+#: Seconds of the flight integrated once before the timed run (compiles the kernels).
+WARMUP_SECONDS = 5.0
+
+
 def _stage(progress, name: str | None) -> None:
     """:meth:`JobProgress.stage` of ``progress`` if there is one."""
     if progress is not None:
@@ -347,9 +351,14 @@ def run_flight(seed: int = DEMO_SEED, filters: tuple[str, ...] = ("adaptive", "k
     del truth, ideal
     seconds = time.perf_counter() - tic
     results = {}
+    warm = t <= t[0] + WARMUP_SECONDS
     for f in filters:
         _stage(progress, f"{f} filter")
-        results[f] = integrate((t, g, a), gnss, pva0, integration_config(f, states))
+        cfg = integration_config(f, states)
+        # a short run first: the numba kernels compile on their first call, and the speed
+        # reported below is that of the compiled filter (the compilation is not in it)
+        integrate((t[warm], g[warm], a[warm]), gnss[gnss.index <= t[warm][-1]], pva0, cfg)
+        results[f] = integrate((t, g, a), gnss, pva0, cfg)
     return FlightRun(sc, (t, g, a), gnss, pva0, drawn, truth_sensor, results, seconds)
 
 
