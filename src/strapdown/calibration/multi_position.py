@@ -57,6 +57,7 @@ import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize, stats
 
+from .. import rotation as rot
 from ..earth import RATE
 from ..errors import AlgorithmError, InputError
 from .model import PARAMETER_NAMES, TriadCalibration
@@ -95,14 +96,8 @@ def _jsonable(x):
 
 
 @dataclass
-class AccelNormResult:
-    """Result of :func:`calibrate_accel_norm`.
-
-    ``calibration`` (:class:`TriadCalibration`, ``kind="accel"``, covariance (12, 12) in
-    :data:`PARAMETER_NAMES` order), ``residuals`` (n,) ``|K^-1(u-b)| - g`` of every pose,
-    ``normalized`` (n,) studentized residuals, ``rejected`` list of ``(index, reason)``,
-    ``used`` indices, ``sigma_hat`` residual RMS [m/s^2], ``dof``, ``model``.
-    """
+class _PosesResult:
+    """What both estimators return (see the subclasses)."""
 
     calibration: TriadCalibration
     residuals: NDArray
@@ -112,16 +107,35 @@ class AccelNormResult:
     sigma_hat: float
     dof: int
     model: str
-    condition: float = np.nan
+
+    def _extra(self) -> dict:
+        return {}
 
     def to_dict(self) -> dict:
+        """JSON-ready: coefficients, covariance, σ, residuals, rejections."""
         c = self.calibration
-        return _jsonable(dict(kind="accel", model=self.model, matrix=c.matrix,
-                              bias=c.bias, covariance=c.covariance, sigma=c.sigma,
+        return _jsonable(dict(kind=c.kind, model=self.model, matrix=c.matrix, bias=c.bias,
+                              covariance=c.covariance, sigma=c.sigma,
                               residuals=self.residuals, normalized=self.normalized,
                               rejected=[[int(i), r] for i, r in self.rejected],
                               used=self.used, sigma_hat=self.sigma_hat, dof=self.dof,
-                              condition=self.condition))
+                              **self._extra()))
+
+
+@dataclass
+class AccelNormResult(_PosesResult):
+    """Result of :func:`calibrate_accel_norm`.
+
+    ``calibration`` (:class:`TriadCalibration`, ``kind="accel"``, covariance (12, 12) in
+    :data:`PARAMETER_NAMES` order), ``residuals`` (n,) ``|K^-1(u-b)| - g`` of every pose,
+    ``normalized`` (n,) studentized residuals, ``rejected`` list of ``(index, reason)``,
+    ``used`` indices, ``sigma_hat`` residual RMS [m/s^2], ``dof``, ``model``.
+    """
+
+    condition: float = np.nan
+
+    def _extra(self) -> dict:
+        return {"condition": self.condition}
 
     def report(self) -> pd.DataFrame:
         est = np.zeros(12, bool)
@@ -131,7 +145,7 @@ class AccelNormResult:
 
 
 @dataclass
-class GyroPosesResult:
+class GyroPosesResult(_PosesResult):
     """Result of :func:`calibrate_gyro_between_poses`.
 
     ``calibration`` (``kind="gyro"``, covariance (12, 12)), ``residuals`` (m, 2) [rad]
@@ -140,24 +154,10 @@ class GyroPosesResult:
     ``k+1``), ``used``, ``sigma_hat`` [rad], ``dof``, ``model``.
     """
 
-    calibration: TriadCalibration
-    residuals: NDArray
-    normalized: NDArray
-    rejected: list
-    used: list
-    sigma_hat: float
-    dof: int
-    model: str
     info: dict = field(default_factory=dict)
 
-    def to_dict(self) -> dict:
-        c = self.calibration
-        return _jsonable(dict(kind="gyro", model=self.model, matrix=c.matrix, bias=c.bias,
-                              covariance=c.covariance, sigma=c.sigma,
-                              residuals=self.residuals, normalized=self.normalized,
-                              rejected=[[int(i), r] for i, r in self.rejected],
-                              used=self.used, sigma_hat=self.sigma_hat, dof=self.dof,
-                              info=self.info))
+    def _extra(self) -> dict:
+        return {"info": self.info}
 
     def report(self) -> pd.DataFrame:
         est = np.ones(12, bool)
@@ -320,36 +320,6 @@ def calibrate_accel_norm(f_means: ArrayLike, gravity: float, *,
 
 
 # -- gyro between poses ---------------------------------------------------------------------
-def _skew(v):
-    z = np.zeros(v.shape[:-1])
-    return np.stack([np.stack([z, -v[..., 2], v[..., 1]], -1),
-                     np.stack([v[..., 2], z, -v[..., 0]], -1),
-                     np.stack([-v[..., 1], v[..., 0], z], -1)], -2)
-
-
-def _rodrigues(v):
-    th = np.linalg.norm(v, axis=-1)[..., None, None]
-    S = _skew(v)
-    small = th < 1e-8
-    ths = np.where(small, 1.0, th)
-    a = np.where(small, 1 - th ** 2 / 6, np.sin(ths) / ths)
-    b = np.where(small, 0.5 - th ** 2 / 24, (1 - np.cos(ths)) / ths ** 2)
-    return np.eye(3) + a * S + b * (S @ S)
-
-
-def _qexp(v):
-    th = np.linalg.norm(v, axis=-1, keepdims=True)
-    s = np.where(th < 1e-12, 0.5 - th ** 2 / 48, np.sin(th / 2) / np.where(th < 1e-12, 1, th))
-    return np.concatenate([np.cos(th / 2), s * v], axis=-1)
-
-
-def _qmul(p, q):
-    pw, pv = p[..., :1], p[..., 1:]
-    qw, qv = q[..., :1], q[..., 1:]
-    return np.concatenate([pw * qw - np.sum(pv * qv, -1, keepdims=True),
-                           pw * qv + qw * pv + np.cross(pv, qv)], axis=-1)
-
-
 def _qprod(q):
     """Ordered product along axis 1 of (m, L, 4) by pairwise reduction."""
     while q.shape[1] > 1:
@@ -357,16 +327,8 @@ def _qprod(q):
             pad = np.zeros((q.shape[0], 1, 4))
             pad[..., 0] = 1.0
             q = np.concatenate([q, pad], axis=1)
-        q = _qmul(q[:, 0::2], q[:, 1::2])
+        q = rot.quat_mult(q[:, 0::2], q[:, 1::2])
     return q[:, 0]
-
-
-def _qmat(q):
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    return np.stack([np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-                     np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-                     np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)],
-                    -2)
 
 
 def _increments(w, dt):
@@ -495,11 +457,11 @@ def calibrate_gyro_between_poses(t: ArrayLike, gyro: ArrayLike, accel_calibrated
         th = _increments(w, dt)                                # (n-1, 3)
         c = np.cumsum(np.r_[np.zeros((1, 3)), th], axis=0)     # rotation from sample 0
         # static samples rotated to their interval's end (C^T f) or start (C f)
-        to_end = np.einsum("nji,nj->ni", _rodrigues(c[hi] - c[stat]), f_st)
-        to_start = np.einsum("nij,nj->ni", _rodrigues(c[stat] - c[lo]), f_st)
+        to_end = np.einsum("nji,nj->ni", rot.mat_from_rotvec(c[hi] - c[stat]), f_st)
+        to_start = np.einsum("nij,nj->ni", rot.mat_from_rotvec(c[stat] - c[lo]), f_st)
         d_a, d_b = group_dir(to_end)[:-1], group_dir(to_start)[1:]
-        q = _qexp(th[idx]) * valid[..., None] + np.array([1.0, 0, 0, 0]) * ~valid[..., None]
-        C = _qmat(_qprod(q))
+        q = rot.quat_from_rotvec(th[idx]) * valid[..., None] + np.array([1.0, 0, 0, 0]) * ~valid[..., None]
+        C = rot.mat_from_quat(_qprod(q))
         pred = np.einsum("mji,mj->mi", C, d_a)
         return np.einsum("mai,mi->ma", P, pred - d_b)
 
