@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from strapdown.errors import InputError
+from strapdown.io.files import read_bytes
 
 __all__ = ["CsvTable", "read_csv_columns", "check_increasing", "write_csv_atomic",
            "atomic_text", "suggest_name"]
@@ -127,14 +128,7 @@ class CsvTable:
             only when a needed column is duplicated.
         """
         name = os.fspath(path)
-        try:
-            buf = Path(path).read_bytes()
-        except FileNotFoundError:
-            raise InputError("file not found", file=name) from None
-        except IsADirectoryError:
-            raise InputError("is a directory; expected a CSV file", file=name) from None
-        except OSError as exc:
-            raise InputError(f"cannot read file: {exc.strerror or exc}", file=name) from None
+        buf = read_bytes(path, "CSV file")
         from strapdown.io.detect import BINARY_FORMATS, describe_binary, sniff_bytes
         fmt = sniff_bytes(buf[:65536], Path(name).name)
         if fmt == "parquet":

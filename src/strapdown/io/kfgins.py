@@ -57,7 +57,6 @@ import io
 import os
 import warnings
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -65,6 +64,7 @@ import pandas as pd
 
 from strapdown.errors import InputError
 from strapdown.io._csv import atomic_text
+from strapdown.io.files import read_bytes
 from strapdown.io.axes import mat_from_axes, normalize_axes
 from strapdown.io.gnss_csv import StaleEpochWarning, find_stale
 from strapdown.io.imu_csv import GAP_FACTOR, MAX_ACCEL, MAX_RATE, ImuData
@@ -110,18 +110,6 @@ _TO_SPACE = bytes.maketrans(b",\t\r\f\v", b"     ")
 
 
 # ---------------------------------------------------------------------- text tables
-def _read_bytes(path: str | os.PathLike) -> bytes:
-    name = os.fspath(path)
-    try:
-        return Path(path).read_bytes()
-    except FileNotFoundError:
-        raise InputError("file not found", file=name) from None
-    except IsADirectoryError:
-        raise InputError("is a directory; expected a KF-GINS text file", file=name) from None
-    except OSError as exc:
-        raise InputError(f"cannot read file: {exc.strerror or exc}", file=name) from None
-
-
 def _read_table(path: str | os.PathLike, counts_allowed: Sequence[int],
                 names: Sequence[str] | Mapping[int, Sequence[str]],
                 what: str) -> tuple[np.ndarray, np.ndarray]:
@@ -133,7 +121,7 @@ def _read_table(path: str | os.PathLike, counts_allowed: Sequence[int],
     parsed by the pandas C parser.
     """
     name = os.fspath(path)
-    buf = _read_bytes(path)
+    buf = read_bytes(path, "KF-GINS text file")
     if buf.startswith(b"\xef\xbb\xbf"):
         buf = b"   " + buf[3:]
     arr = np.frombuffer(buf, dtype=np.uint8)

@@ -17,7 +17,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from strapdown.errors import InputError
-from strapdown.io.kfgins import _read_bytes
+from strapdown.io.files import read_bytes
 
 __all__ = ["translate_kfgins_yaml"]
 
@@ -45,7 +45,7 @@ class _Yaml:
             raise InputError("reading a KF-GINS YAML configuration needs PyYAML: pip install "
                              "'strapdown[formats]'", file=os.fspath(path)) from None
         self.name = os.fspath(path)
-        text = _read_bytes(path).decode("utf-8", errors="replace")
+        text = read_bytes(path, "KF-GINS YAML file").decode("utf-8", errors="replace")
         try:
             node = yaml.compose(text, Loader=yaml.SafeLoader)
             self.doc = yaml.safe_load(text)

@@ -104,12 +104,12 @@ import math
 import os
 import re
 from collections import Counter
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from strapdown.errors import InputError
+from strapdown.io.files import read_bytes
 from strapdown.io.ubx_frame import checksum_ok
 from strapdown.io.timescale import TIME_ORIGINS, convert_origin, utc_to_gps, week_sow
 
@@ -372,17 +372,6 @@ def _date_argument(date) -> int | None:
                          f"got {date!r}") from None
 
 
-def _read_bytes(path, name) -> bytes:
-    try:
-        return Path(path).read_bytes()
-    except FileNotFoundError:
-        raise InputError("file not found", file=name) from None
-    except IsADirectoryError:
-        raise InputError("is a directory; expected an NMEA or UBX file", file=name) from None
-    except OSError as exc:
-        raise InputError(f"cannot read file: {exc.strerror or exc}", file=name) from None
-
-
 def _collect(buf, name, binary, require_checksum):
     """Walk the sentences into epochs (list of dicts) and counters."""
     stats: Counter = Counter()
@@ -535,7 +524,7 @@ def read_nmea(path: str | os.PathLike, *, time_origin: str = "unix", date=None,
     date_arg = _date_argument(date)
     uere = dict(DEFAULT_UERE if uere is None else uere)
     name = os.fspath(path)
-    buf = _read_bytes(path, name)
+    buf = read_bytes(path, "NMEA or UBX file")
     if not buf:
         raise InputError("empty file; expected NMEA 0183 sentences ($..*hh)", file=name)
     binary = b"\xb5\x62" in buf or b"\x00" in buf[:65536] or bool(

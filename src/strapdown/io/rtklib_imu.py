@@ -82,13 +82,13 @@ import os
 import struct
 import warnings
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from strapdown.errors import InputError
 from strapdown.io.axes import mat_from_axes, normalize_axes
+from strapdown.io.files import read_bytes
 from strapdown.io.imu_csv import ImuData
 from strapdown.io.rtklib_pos import TIME_ORIGINS, gps_time_from_unix
 
@@ -198,12 +198,7 @@ def read_time_tag(path: str | os.PathLike) -> TimeTag:
         record and its byte offset).
     """
     name = os.fspath(path)
-    try:
-        buf = Path(path).read_bytes()
-    except FileNotFoundError:
-        raise InputError("time-tag file not found", file=name) from None
-    except OSError as exc:
-        raise InputError(f"cannot read file: {exc.strerror or exc}", file=name) from None
+    buf = read_bytes(path, "time-tag file")
     if not buf.startswith(_TAG_MAGIC):
         raise InputError(f"not an RTKLIB time-tag file: it does not start with "
                          f"'{_TAG_MAGIC.decode()}'", file=name)
@@ -316,12 +311,7 @@ def read_rtklib_imu_log(path: str | os.PathLike, tag: str | os.PathLike | None =
     code = normalize_axes(imu_axes)
     name = os.fspath(path)
     tag_path = os.fspath(tag) if tag is not None else name + ".tag"
-    try:
-        buf = Path(path).read_bytes()
-    except FileNotFoundError:
-        raise InputError("IMU log not found", file=name) from None
-    except OSError as exc:
-        raise InputError(f"cannot read file: {exc.strerror or exc}", file=name) from None
+    buf = read_bytes(path, "IMU log")
     tt = read_time_tag(tag_path)
     starts, ends, has_lf = _split_lines(buf)
     nf = len(columns)

@@ -123,12 +123,12 @@ import math
 import os
 import re
 from collections.abc import Collection, Mapping
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from strapdown.errors import InputError
+from strapdown.io.files import read_bytes
 from strapdown.io.timescale import (
     GPS_EPOCH_UNIX,
     TIME_ORIGINS,
@@ -291,12 +291,7 @@ def _days(name, lines, dates) -> np.ndarray:
 
 
 def _read_lines(path, name) -> tuple[dict | None, list[int], list[list[str]]]:
-    try:
-        raw = Path(path).read_bytes()
-    except FileNotFoundError:
-        raise InputError("file not found", file=name) from None
-    except OSError as exc:
-        raise InputError(f"cannot read file: {exc.strerror or exc}", file=name) from None
+    raw = read_bytes(path, "RTKLIB .pos file")
     if b"\x00" in raw[:4096]:
         raise InputError("binary file (NUL bytes); expected an RTKLIB .pos text file",
                          file=name)

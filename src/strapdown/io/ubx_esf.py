@@ -44,11 +44,11 @@ import math
 import os
 import struct
 import warnings
-from pathlib import Path
 
 import numpy as np
 
 from strapdown.errors import InputError
+from strapdown.io.files import read_bytes
 from strapdown.io.ubx_frame import iter_frames
 
 __all__ = ["ESF_TYPES", "read_ubx_imu"]
@@ -149,12 +149,7 @@ def read_ubx_imu(path: str | os.PathLike, *, imu_axes: str = "FRD", message: str
                          f"{tag_bits!r}")
     code = normalize_axes(imu_axes)
     name = os.fspath(path)
-    try:
-        buf = Path(path).read_bytes()
-    except FileNotFoundError:
-        raise InputError("file not found", file=name) from None
-    except OSError as exc:
-        raise InputError(f"cannot read file: {exc.strerror or exc}", file=name) from None
+    buf = read_bytes(path, "UBX log")
     found: dict[str, list] = {"ESF-RAW": [], "ESF-MEAS": []}
     n_frames, n_malformed = 0, 0
     gen = iter_frames(buf, name, allow_truncated)
