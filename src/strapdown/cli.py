@@ -956,6 +956,14 @@ _SEG_HELP = ("Segments JSON: imucal form {x_p: {start, end}, ..., x_rot: ...} or
              "{name, kind: static|rotation|rate, start, stop, ...}.")
 
 
+# the declared units of a calibration input, shared by the calibrate commands
+_CAL_ACCEL_UNIT = typer.Option(None, "--accel-unit", help=_UNIT_HELP.format(
+    q="accelerometer", ex="g, m/s^2", counts="counts:16384/g", default="m/s^2"))
+_CAL_GYRO_UNIT = typer.Option(None, "--gyro-unit", help=_UNIT_HELP.format(
+    q="gyro", ex="deg/s, rad/s", counts="counts:131/(deg/s)",
+    default="deg/s for an imucal session, else rad/s"))
+
+
 def _calibrate_command(what: str, doc: str) -> None:
     """Register ``strapdown calibrate WHAT`` (session, accel and gyro share their options)."""
 
@@ -975,14 +983,8 @@ def _calibrate_command(what: str, doc: str) -> None:
                                    "(opposite positions, imucal's Ferraris equations; "
                                    "default: best static residual), lsq (least squares, "
                                    ">= 6 poses), norm (orientation-free, >= 9 poses)."),
-        accel_unit: Optional[str] = typer.Option(
-            None, "--accel-unit", help=_UNIT_HELP.format(q="accelerometer", ex="g, m/s^2",
-                                                         counts="counts:16384/g",
-                                                         default="m/s^2")),
-        gyro_unit: Optional[str] = typer.Option(
-            None, "--gyro-unit", help=_UNIT_HELP.format(q="gyro", ex="deg/s, rad/s",
-                                                        counts="counts:131/(deg/s)",
-                                                        default="deg/s (imucal), rad/s")),
+        accel_unit: Optional[str] = _CAL_ACCEL_UNIT,
+        gyro_unit: Optional[str] = _CAL_GYRO_UNIT,
         static_gyro_limit: Optional[float] = typer.Option(
             None, "--static-gyro-limit", help="Largest gyro scatter of a static segment "
             "[deg/s] (default: 4 x the median scatter of the statics, at least 1)."),
@@ -1032,14 +1034,8 @@ def calibrate_multi_position_cmd(
         "found from the data; about 30 s is recommended)."),
     min_duration: Optional[float] = typer.Option(None, "--min-duration",
                                                  help="Shortest static pose [s]."),
-    accel_unit: Optional[str] = typer.Option(
-        None, "--accel-unit", help=_UNIT_HELP.format(q="accelerometer", ex="g, m/s^2",
-                                                     counts="counts:16384/g",
-                                                     default="m/s^2")),
-    gyro_unit: Optional[str] = typer.Option(
-        None, "--gyro-unit", help=_UNIT_HELP.format(q="gyro", ex="deg/s, rad/s",
-                                                    counts="counts:131/(deg/s)",
-                                                    default="rad/s")),
+    accel_unit: Optional[str] = _CAL_ACCEL_UNIT,
+    gyro_unit: Optional[str] = _CAL_GYRO_UNIT,
     report: Optional[Path] = typer.Option(None, "--report", help="Folder for the HTML report "
                                           "(per-pose |f| - g before/after, coefficients)."),
     as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),

@@ -27,7 +27,7 @@ from strapdown.errors import InputError
 from strapdown.io.files import read_bytes
 
 __all__ = ["CsvTable", "read_csv_columns", "check_increasing", "write_csv_atomic",
-           "atomic_text", "suggest_name"]
+           "atomic_text", "suggest_name", "read_scalar_series"]
 
 _BOM = b"\xef\xbb\xbf"
 _SPECIAL_FIRST = np.array([ord("#"), ord(" "), ord("\t"), ord("\r"), ord("\n"), ord("\f"),
@@ -503,6 +503,36 @@ def read_csv_columns(path: str | os.PathLike, required: Sequence[str],
     _check_min_rows(table, min_rows)
     cols = list(required) + [c for c in optional if c in table.names]
     return table.read(cols), table
+
+
+def read_scalar_series(path: str | os.PathLike, column: str, sigma_column: str, unit: str,
+                       bounds: tuple[float, float, str] | None = None) -> pd.DataFrame:
+    """A time series of one aiding quantity with an optional σ column (odometer speed,
+    barometric height): ``t`` strictly increasing, ``column`` inside ``bounds = (lo, hi,
+    hint)`` if given, ``sigma_column`` > 0; every error names the file, line and column.
+
+    Returns a DataFrame indexed by ``t`` with ``column`` (and ``sigma_column``),
+    ``attrs["source"]``.
+    """
+    data, table = read_csv_columns(path, ["t", column], [sigma_column],
+                                   example_header=f"t,{column},{sigma_column}")
+    check_increasing(data["t"], table)
+    if bounds is not None:
+        lo, hi, hint = bounds
+        bad = np.flatnonzero((data[column] < lo) | (data[column] > hi))
+        if bad.size:
+            raise table.error(f"{column} = {data[column][bad[0]]!r} {unit} is not plausible; "
+                              f"expected {unit} in [{lo:g}, {hi:g}] ({hint})",
+                              row=int(bad[0]), column=column)
+    if sigma_column in data:
+        bad = np.flatnonzero(~(data[sigma_column] > 0))
+        if bad.size:
+            raise table.error(f"{sigma_column} = {data[sigma_column][bad[0]]!r} {unit}; "
+                              "expected > 0", row=int(bad[0]), column=sigma_column)
+    cols = {k: v for k, v in data.items() if k != "t"}
+    df = pd.DataFrame(cols, index=pd.Index(data["t"], name="t"))
+    df.attrs["source"] = str(path)
+    return df
 
 
 def _check_min_rows(table: CsvTable, min_rows: int, why: str = "") -> None:
