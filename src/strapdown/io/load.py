@@ -396,6 +396,16 @@ def load_trajectory(path: str | os.PathLike) -> pd.DataFrame:
                      "ref .mat)", file=name)
 
 
+def _column_names(name: str, fmt: str) -> list[str]:
+    """Column names from the header alone (CSV: the first non-comment line; Parquet: the
+    schema), without reading the data."""
+    if fmt == "parquet":
+        import pyarrow.parquet as pq
+        return list(pq.read_schema(name).names)
+    with open(name, "rb") as fh:
+        return first_fields(fh.read(65536))
+
+
 def data_kind(path: str | os.PathLike) -> str:
     """``"imu"``, ``"gnss"`` or ``"trajectory"``: what a file holds (for ``convert``).
 
@@ -411,8 +421,7 @@ def data_kind(path: str | os.PathLike) -> str:
         raise InputError("a gnss-ins-sim motion definition holds no data to convert; "
                          "simulate it with strapdown simulate", file=name)
     if fmt in ("csv", "parquet"):
-        from strapdown.io._csv import CsvTable
-        names = set(CsvTable.open(name).names)
+        names = set(_column_names(name, fmt))
         if {"roll", "pitch", "heading"} <= names:
             return "trajectory"
         if {"lat", "lon"} <= names:

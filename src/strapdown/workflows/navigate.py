@@ -27,7 +27,7 @@ from ..estimation.health import HealthConfig
 from ..estimation.integration import (FILTERS, IntegrationConfig, IntegrationHealthWarning,
                                      integrate)
 from ..estimation.zupt import detect_standstill, standstill_epochs
-from ..io._csv import CsvTable, write_csv_atomic
+from ..io._csv import write_csv_atomic
 from ..io.baro_csv import read_baro
 from ..io.detect import sniff
 from ..io.gnss_csv import (SIGMA_COLUMNS, SIGMA_VELOCITY_COLUMNS, VELOCITY_COLUMNS,
@@ -54,10 +54,10 @@ def read_imu_calibrated(imu_path: str | Path, imu_axes: str = "FRD",
     (:meth:`ImuCalibration.correct_rates` / ``correct_increments``, block axes after the
     axes conversion, before the mounting). ``options`` (the ``--imu-*`` declarations)
     take precedence over ``imu_axes``."""
-    from ..calibration.session import IMUCAL_COLUMNS, read_calibration_imu
+    from ..calibration.session import is_imucal_file, read_calibration_imu
     opts = options or ImuOptions(axes=imu_axes)
-    if sniff(imu_path) == "csv" and opts.columns is None and \
-            set(IMUCAL_COLUMNS[1:]) <= set(CsvTable.open(imu_path).names):
+    # the header alone decides (the file is read once, by its reader)
+    if opts.columns is None and sniff(imu_path) == "csv" and is_imucal_file(imu_path):
         imu = read_calibration_imu(imu_path, imu_axes=opts.axes or "FRD")
     else:
         imu = load_imu(imu_path, replace(opts, mounting=None))
