@@ -163,3 +163,21 @@ def test_kingston_mat_read_by_the_imu_loader():
     ref = read_kingston(DATA / "kingston-2008").imu
     assert np.array_equal(imu.t, ref.t) and np.array_equal(imu.gyro, ref.gyro)
     assert imu.time_origin == "week"
+
+
+@pytest.mark.skipif(not (DATA / "kingston-2008" / "rover" / "Mat" / "BESTGPSPOS.mat").is_file(),
+                    reason="kingston-2008 data set not found")
+def test_kingston_gnss_and_reference_mat_read_by_the_loaders():
+    """The rover's own files through load_gnss / load_trajectory: the same fixes and the same
+    SPAN reference as the data-set reader (heights of the fixes as logged, above MSL)."""
+    from strapdown.io.kingston import read_kingston
+    from strapdown.io.load import load_trajectory
+    mat = DATA / "kingston-2008" / "rover" / "Mat"
+    drive = read_kingston(DATA / "kingston-2008")
+    g = load_gnss(mat / "BESTGPSPOS.mat")
+    assert g.attrs["time_origin"] == "week" and len(g) == len(drive.gnss)
+    assert np.array_equal(g["lat"], drive.gnss["lat"]) and np.array_equal(g["VD"],
+                                                                         drive.gnss["VD"])
+    assert np.array_equal(g["alt"], drive.gnss["alt_msl"])
+    ref = load_trajectory(mat / "INSPVA.mat")
+    assert np.array_equal(ref.to_numpy(), drive.reference.to_numpy())

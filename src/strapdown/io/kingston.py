@@ -89,6 +89,7 @@ from strapdown.rotation import quat_from_mat, rph_from_mat
 
 __all__ = ["DEFAULT_ROOT", "IMU_FILE", "INSPVA_FILE", "BESTGPSPOS_FILE", "BESTGPSVEL_FILE",
            "ODOMETER_FILE", "IMU_AXES", "KingstonDrive", "read_kingston", "read_kingston_imu",
+           "read_kingston_gnss", "read_kingston_reference",
            "find_static_interval", "spa_to_mat_nb"]
 
 #: Default location of the data set (relative to the working directory).
@@ -279,6 +280,66 @@ def _imu_from(imu_raw: dict[str, np.ndarray], path: str) -> ImuData:
                    imu_axes=IMU_AXES, time_origin="week")
 
 
+_INS_VARIABLES = ["INS_second", "INS_Lat", "INS_Long", "INS_Alt", "INS_vn", "INS_ve",
+                  "INS_vu", "INS_Roll", "INS_Pitch", "INS_Azi"]
+
+
+def _reference_from(ins: dict[str, np.ndarray], source: str) -> pd.DataFrame:
+    """The SPAN ``INSPVA`` solution as a trajectory frame (module notes: attitude)."""
+    mat_nb = spa_to_mat_nb(np.radians(ins["INS_Roll"]), np.radians(ins["INS_Pitch"]),
+                           np.radians(ins["INS_Azi"]))
+    roll, pitch, heading = rph_from_mat(mat_nb)
+    q = quat_from_mat(mat_nb)
+    q = q * np.where(q[:, :1] < 0.0, -1.0, 1.0)
+    reference = pd.DataFrame({
+        "lat": ins["INS_Lat"], "lon": ins["INS_Long"], "alt": ins["INS_Alt"],
+        "VN": ins["INS_vn"], "VE": ins["INS_ve"], "VD": -ins["INS_vu"],
+        "roll": np.degrees(roll), "pitch": np.degrees(pitch),
+        "heading": np.mod(np.degrees(heading), 360.0),
+        "q_w": q[:, 0], "q_x": q[:, 1], "q_y": q[:, 2], "q_z": q[:, 3],
+    }, index=pd.Index(ins["INS_second"], name="t"))
+    reference["heading"] = reference["heading"].where(reference["heading"] < 360.0, 0.0)
+    reference.attrs.update(source=source, time_origin="week", gps_week=None)
+    return reference
+
+
+def read_kingston_reference(path: str | os.PathLike) -> pd.DataFrame:
+    """The SPAN reference trajectory from ``INSPVA.mat`` alone (as ``read_kingston(...)
+    .reference``; ``t`` in GPS seconds of week)."""
+    p = Path(path)
+    return _reference_from(_load(p.parent, p.name, _INS_VARIABLES), str(p))
+
+
+def read_kingston_gnss(path: str | os.PathLike) -> pd.DataFrame:
+    """The receiver's fixes from ``BESTGPSPOS.mat`` alone, with the velocity of the
+    ``BESTGPSVEL.mat`` beside it at the common epochs (when that file is there).
+
+    The GNSS fix frame of :mod:`strapdown.io.gnss_csv` (``t`` in GPS seconds of week,
+    ``time_origin="week"``). ``alt`` is the height as logged, above mean sea level: the
+    geoid undulation that :func:`read_kingston` takes from the SPAN reference is not in
+    this file (a constant height offset, harmless to a loosely coupled filter whose IMU
+    has no absolute height); ``stale`` repeats flagged.
+    """
+    p = Path(path)
+    pos = _load(p.parent, p.name, ["BGP_second", "BGP_Lat", "BGP_Long", "BGP_Alt",
+                                   "BGP_Lat_std", "BGP_Long_std", "BGP_Alt_std"])
+    cols = {"lat": pos["BGP_Lat"], "lon": pos["BGP_Long"], "alt": pos["BGP_Alt"],
+            "sigma_n": pos["BGP_Lat_std"], "sigma_e": pos["BGP_Long_std"],
+            "sigma_d": pos["BGP_Alt_std"]}
+    t = pos["BGP_second"]
+    vel_file = p.with_name(Path(BESTGPSVEL_FILE).name)
+    if vel_file.is_file():
+        vel = _load(p.parent, vel_file.name, ["BGV_second", "BGV_vn", "BGV_ve", "BGV_vu"])
+        t, ip, iv = np.intersect1d(t, vel["BGV_second"], return_indices=True)
+        cols = {k: v[ip] for k, v in cols.items()}
+        cols.update(VN=vel["BGV_vn"][iv], VE=vel["BGV_ve"][iv], VD=-vel["BGV_vu"][iv])
+    gnss = pd.DataFrame(cols, index=pd.Index(t, name="t"))
+    gnss["stale"] = find_stale(gnss.to_numpy())
+    gnss.attrs.update(source=str(p), time_origin="week", gps_week=None,
+                      height="above mean sea level (as logged)")
+    return gnss
+
+
 def read_kingston_imu(path: str | os.PathLike) -> ImuData:
     """The IMU of the Kingston data set from its file ``f_w_IMSseconds_dt.mat`` alone
     (rates, FRD, ``t`` in GPS seconds of week; as ``read_kingston(...).imu``)."""
@@ -312,8 +373,7 @@ def read_kingston(root: str | os.PathLike = DEFAULT_ROOT, *, large_sigma: float 
     """
     root = Path(root)
     imu_raw = _load(root, IMU_FILE, _IMU_VARIABLES)
-    ins = _load(root, INSPVA_FILE, ["INS_second", "INS_Lat", "INS_Long", "INS_Alt", "INS_vn",
-                                    "INS_ve", "INS_vu", "INS_Roll", "INS_Pitch", "INS_Azi"])
+    ins = _load(root, INSPVA_FILE, _INS_VARIABLES)
     pos = _load(root, BESTGPSPOS_FILE, ["BGP_second", "BGP_Lat", "BGP_Long", "BGP_Alt",
                                         "BGP_Lat_std", "BGP_Long_std", "BGP_Alt_std"])
     vel = _load(root, BESTGPSVEL_FILE, ["BGV_second", "BGV_vn", "BGV_ve", "BGV_vu"])
@@ -321,22 +381,8 @@ def read_kingston(root: str | os.PathLike = DEFAULT_ROOT, *, large_sigma: float 
 
     imu = _imu_from(imu_raw, str(root / IMU_FILE))
 
-    # Reference trajectory.
+    reference = _reference_from(ins, str(root / INSPVA_FILE))
     tr = ins["INS_second"]
-    mat_nb = spa_to_mat_nb(np.radians(ins["INS_Roll"]), np.radians(ins["INS_Pitch"]),
-                           np.radians(ins["INS_Azi"]))
-    roll, pitch, heading = rph_from_mat(mat_nb)
-    q = quat_from_mat(mat_nb)
-    q = q * np.where(q[:, :1] < 0.0, -1.0, 1.0)
-    reference = pd.DataFrame({
-        "lat": ins["INS_Lat"], "lon": ins["INS_Long"], "alt": ins["INS_Alt"],
-        "VN": ins["INS_vn"], "VE": ins["INS_ve"], "VD": -ins["INS_vu"],
-        "roll": np.degrees(roll), "pitch": np.degrees(pitch),
-        "heading": np.mod(np.degrees(heading), 360.0),
-        "q_w": q[:, 0], "q_x": q[:, 1], "q_y": q[:, 2], "q_z": q[:, 3],
-    }, index=pd.Index(tr, name="t"))
-    reference["heading"] = reference["heading"].where(reference["heading"] < 360.0, 0.0)
-    reference.attrs.update(source=str(root / INSPVA_FILE))
 
     # GNSS at the common epochs of BESTGPSPOS and BESTGPSVEL.
     tg, ip, iv = np.intersect1d(pos["BGP_second"], vel["BGV_second"], return_indices=True)

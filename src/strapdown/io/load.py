@@ -27,6 +27,8 @@ MATLAB ``.mat``    PSINS ``imu``, NaveGo ``imu``,        NaveGo ``gnss`` / PSINS
 ROS 1/2 bag        ``sensor_msgs/Imu``                   ``NavSatFix`` (+ the velocity of
                                                          the bag's only ``TwistStamped``
                                                          topic)
+Kingston ``.mat``  ``f_w_IMSseconds_dt.mat``             ``BESTGPSPOS.mat`` (+ ``BESTGPS
+                                                         VEL.mat``)
 =================  ====================================  ==============================
 
 The options of :class:`ImuOptions` declare what a file cannot say itself:
@@ -353,6 +355,9 @@ def load_gnss(path: str | os.PathLike, *, fmt: str | None = None, topic: str | N
         return read_rosbag_gnss(name, topic, velocity_topic="auto" if len(twists) == 1
                                 else None)
     if fmt == "mat":
+        if "BGP_second" in _mat_names(name):
+            from strapdown.io.kingston import read_kingston_gnss
+            return read_kingston_gnss(name)
         from strapdown.io.navego_mat import read_navego_mat
         gnss = read_navego_mat(name).gnss
         if gnss is None:
@@ -381,6 +386,9 @@ def load_trajectory(path: str | os.PathLike) -> pd.DataFrame:
         return read_kfgins_nav(name)
     if fmt == "mat":
         names = _mat_names(name)
+        if "INS_second" in names:
+            from strapdown.io.kingston import read_kingston_reference
+            return read_kingston_reference(name)
         if "avp" in names:
             from strapdown.io.psins_mat import read_psins_mat
             traj = read_psins_mat(name).avp
