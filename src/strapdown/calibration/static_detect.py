@@ -137,7 +137,9 @@ def _find_init(t: NDArray, gyro: NDArray, w: int) -> tuple[int, int]:
     if i1 < 3 * w:
         raise InputError(f"no initial static interval found: the gyro is quiet for only "
                          f"{t[max(i1 - 1, 0)] - t[0]:.2f} s from the start (need "
-                         f">= 3 windows); pass init_static")
+                         f">= 3 windows); pass init_static (--init-static SECONDS on the "
+                         "command line) or record a still start of about 30 s (Tedaldi's "
+                         "protocol)")
     return 0, i1
 
 
