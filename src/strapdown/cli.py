@@ -397,6 +397,33 @@ def demo(
                       f"in {out})")
 
 
+def _print_filter_table(res: dict) -> None:
+    """The ``bench --what filters`` table: M samples/s per filter, states and GNSS rate."""
+    from rich.table import Table
+    table = Table(title=f"INS/GNSS filters, IMU {res['imu_rate']:g} Hz, covariance every "
+                        f"{res['dt_cov']:g} s, {res['duration']:g} s of data "
+                        f"[M samples/s, CPU, median of {res['repeats']}]")
+    keys = sorted({(r["states"], r["gnss_hz"]) for r in res["rows"]})
+    table.add_column("filter")
+    for ns, fg in keys:
+        table.add_column(f"{ns} st, GNSS {fg:g} Hz", justify="right")
+    for name in dict.fromkeys(r["filter"] for r in res["rows"]):
+        cells = [next(x for x in res["rows"] if x["filter"] == name
+                      and (x["states"], x["gnss_hz"]) == key)["samples_per_s"] / 1e6
+                 for key in keys]
+        table.add_row(name, *[f"{c:.3f}" for c in cells])
+    ratios = [r["ratio_vs_pyins"] for r in res["rows"] if "ratio_vs_pyins" in r]
+    if ratios:
+        pyins = {(r["states"], r["gnss_hz"]): r["pyins_samples_per_s"] for r in res["rows"]
+                 if "pyins_samples_per_s" in r}
+        table.add_row("pyins feedback", *[f"{pyins[k] / 1e6:.5f}" if k in pyins else "-"
+                                          for k in keys])
+    console.print(table)
+    if ratios:
+        console.print(f"ours / pyins run_feedback_filter on the same data: "
+                      f"{min(ratios):,.0f}x to {max(ratios):,.0f}x")
+
+
 @app.command()
 def bench(
     samples: int = typer.Option(2_000_000, "--samples", help="Number of IMU samples."),
@@ -404,12 +431,14 @@ def bench(
     repeats: int = typer.Option(3, "--repeats", help="Runs of each; the median is reported."),
     what: str = typer.Option("navigator,synthesis,errors,integration15,integration21", "--what",
                              help="Comma-separated: navigator, synthesis, errors, "
-                                  "integration15, integration21."),
+                                  "integration15, integration21, filters (every filter x "
+                                  "15/21 states x 1/10 Hz GNSS)."),
     no_pyins: bool = typer.Option(False, "--no-pyins", help="Skip the pyins comparison."),
     as_json: bool = typer.Option(False, "--json", help="Print the results as JSON."),
 ) -> None:
-    """Throughput (samples/s) and peak memory of the navigator (and pyins on the same
-    data), of the exact IMU synthesis and of the IMU error model."""
+    """Throughput (samples/s, warm kernels, median of the repeats) and peak memory of the
+    navigator (and pyins on the same data), of the exact IMU synthesis, of the IMU error
+    model and of the INS/GNSS filters; the machine load is printed beside the figures."""
     from .workflows.bench import run_bench
     try:
         result = run_bench(samples, coning_samples, with_pyins=not no_pyins, repeats=repeats,
@@ -419,6 +448,8 @@ def bench(
     if as_json:
         _emit_json(result)
         return
+    from os import cpu_count
+    console.print(f"machine load (1 min): {result['load']:.2f} on {cpu_count()} cores")
     labels = {"synthesis": "IMU synthesis", "errors": "IMU errors (STIM300)",
               "integration15": "INS/GNSS 15 states, cov 10 Hz, IMU 1 kHz",
               "integration21": "INS/GNSS 21 states, cov every sample, IMU 200 Hz"}
@@ -427,6 +458,8 @@ def bench(
             r = result[name]
             console.print(f"{label}: {r['samples_per_s'] / 1e6:.2f} M samples/s, "
                           f"peak {r['peak_bytes_per_sample']:.0f} bytes/sample")
+    if "filters" in result:
+        _print_filter_table(result["filters"])
     if "navigator" not in result:
         return
     ours = result["navigator"]

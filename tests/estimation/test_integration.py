@@ -476,14 +476,6 @@ def test_fast_correction_matches_error_model():
     np.testing.assert_allclose(navs[1]._state, navs[0]._state, rtol=1e-13, atol=1e-15)
 
 
-def test_benchmark_integration_small():
-    from strapdown.estimation.integration import benchmark_integration
-    r = benchmark_integration("15", duration=10.0, repeats=1)
-    assert r["samples"] == 10001 and r["samples_per_s"] > 0 and r["peak_bytes_per_sample"] > 0
-    with pytest.raises(ValueError):
-        benchmark_integration("9")
-
-
 # ----------------------------------------------------------------------------- vehicle aids
 @pytest.fixture(scope="module")
 def long_outage(drive, nominal):

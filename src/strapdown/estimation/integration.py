@@ -88,7 +88,7 @@ from .health import HealthConfig
 from .pipeline import IntegrationRun, extrapolate
 
 __all__ = ["IntegrationConfig", "IntegrationResult", "IntegrationHealthWarning", "integrate",
-           "STATE_NAMES", "benchmark_integration"]
+           "STATE_NAMES"]
 
 
 class IntegrationHealthWarning(UserWarning):
@@ -583,65 +583,3 @@ def _smooth_epochs(sm: dict, model: ErrorModel, names: list[str]) -> pd.DataFram
     for i, c in enumerate(names):
         df[f"sigma_{c}"] = sig[:, i]
     return df
-
-
-# ----------------------------------------------------------------------------- benchmark
-BENCH_CASES = {
-    "15": dict(states=15, f_imu=1000.0, dt_cov=0.1, duration=300.0),
-    "21": dict(states=21, f_imu=200.0, dt_cov=0.005, duration=300.0),
-}
-
-
-def benchmark_integration(case: str = "15", duration: float | None = None,
-                          repeats: int = 3) -> dict[str, Any]:
-    """Throughput and memory of :func:`integrate` (for ``strapdown bench``).
-
-    Cases: ``"15"``: 15 states, IMU 1000 Hz, covariance every 0.1 s;
-    ``"21"``: 21 states, IMU 200 Hz, covariance at every IMU sample. GNSS
-    position and velocity at 1 Hz (two updates per epoch), closed loop, Kalman
-    filter. The data are the level, slowly manoeuvring increments of
-    :func:`strapdown.motion.synthetic.generate_increments`; the GNSS fixes are the
-    navigator's own solution sampled at 1 Hz (so nothing is gated). Kernels
-    are compiled before the timing (one short warm-up run).
-
-    Returns
-    -------
-    dict
-        ``case, states, imu_rate, dt_cov, samples, samples_per_s`` (best of
-        ``repeats``), ``seconds`` (all runs), ``peak_bytes_per_sample``
-        (``tracemalloc`` peak over one run, excluding the input arrays,
-        divided by the IMU samples).
-    """
-    import tracemalloc
-
-    from ..motion.synthetic import PVA0, generate_increments
-    if case not in BENCH_CASES:
-        raise ValueError(f"case must be one of {', '.join(BENCH_CASES)}; got {case!r}")
-    c = BENCH_CASES[case]
-    dur = float(duration or c["duration"])
-    dt = 1.0 / c["f_imu"]
-    n = int(round(dur / dt))
-    t, g, a = generate_increments(n, dt)
-    ref = Navigator(PVA0, NavigatorConfig(coning_samples=2)).process_arrays(t, g, a)
-    tg = np.arange(1.0, t[-1], 1.0)
-    k = np.searchsorted(ref[:, 0], tg - 1e-9)
-    k = np.minimum(k, len(ref) - 1)
-    gnss = pd.DataFrame({"lat": np.degrees(ref[k, 1]), "lon": np.degrees(ref[k, 2]),
-                         "alt": ref[k, 3], "VN": ref[k, 4], "VE": ref[k, 5], "VD": ref[k, 6],
-                         "sigma_n": 1.5, "sigma_e": 1.5, "sigma_d": 3.0, "sigma_vn": 0.05,
-                         "sigma_ve": 0.05, "sigma_vd": 0.05}, index=pd.Index(tg, name="t"))
-    cfg = IntegrationConfig(states=c["states"], dt_cov=c["dt_cov"])
-    m = int(c["f_imu"] * 5)
-    integrate((t[:m], g[:m], a[:m]), gnss.loc[: t[m - 1]], PVA0, cfg)       # warm-up
-    times = []
-    for _ in range(max(1, int(repeats))):
-        tic = _time.perf_counter()
-        integrate((t, g, a), gnss, PVA0, cfg)
-        times.append(_time.perf_counter() - tic)
-    tracemalloc.start()
-    integrate((t, g, a), gnss, PVA0, cfg)
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
-    return dict(case=case, states=c["states"], imu_rate=c["f_imu"], dt_cov=c["dt_cov"],
-                samples=len(t), samples_per_s=len(t) / min(times), seconds=sum(times),
-                peak_bytes_per_sample=peak / len(t))

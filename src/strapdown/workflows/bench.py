@@ -15,6 +15,7 @@ import numpy as np
 
 from ..mechanization.navigator import Navigator, NavigatorConfig
 from ..motion.synthetic import PVA0, generate_increments
+from .bench_integration import machine_load
 
 __all__ = ["run_bench"]
 
@@ -94,7 +95,7 @@ def _bench_synthesis(n: int, repeats: int) -> dict[str, Any]:
     return benchmark_synthesis(n, repeats=repeats)
 
 
-BENCHMARKS = ("navigator", "synthesis", "errors", "integration15", "integration21")
+BENCHMARKS = ("navigator", "synthesis", "errors", "integration15", "integration21", "filters")
 
 
 def run_bench(samples: int = 2_000_000, coning_samples: int = 2, with_pyins: bool = True,
@@ -110,7 +111,9 @@ def run_bench(samples: int = 2_000_000, coning_samples: int = 2, with_pyins: boo
     (:func:`strapdown.imu.benchmark_apply`).
     ``integration15`` / ``integration21``: INS/GNSS integration, 15 states with
     covariance at 10 Hz and IMU at 1000 Hz / 21 states with covariance at every
-    IMU sample at 200 Hz (:func:`strapdown.estimation.integration.benchmark_integration`).
+    IMU sample at 200 Hz (:func:`.bench_integration.benchmark_integration`).
+    ``filters``: every filter × 15/21 states × 1/10 Hz GNSS at 200 Hz
+    (:func:`.bench_integration.benchmark_filters`), beside pyins's feedback filter.
     Each is run ``repeats`` times; rates are the median (and best) over the
     repeats, since a shared machine's speed varies between runs; peak memory
     (tracemalloc) is per sample, input and output included.
@@ -137,6 +140,10 @@ def run_bench(samples: int = 2_000_000, coning_samples: int = 2, with_pyins: boo
         result["errors"] = _bench_errors(samples, repeats)
     for case in ("15", "21"):
         if f"integration{case}" in what:
-            from ..estimation.integration import benchmark_integration
+            from .bench_integration import benchmark_integration
             result[f"integration{case}"] = benchmark_integration(case, repeats=repeats)
+    if "filters" in what:
+        from .bench_integration import benchmark_filters
+        result["filters"] = benchmark_filters(repeats=repeats, with_pyins=with_pyins)
+    result["load"] = machine_load()
     return result
