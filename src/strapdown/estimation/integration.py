@@ -43,12 +43,15 @@ thesis ch. 3):
   carries the whole error; the ``epochs`` output is the INS minus the estimated
   error (the linear model is valid only while the free-inertial error is small).
 
-Filters: ``"kf"`` runs its predict/update through the numba kernels of
-:mod:`._integration_kernels` (same equations as :class:`KalmanFilter`: Joseph
-form, Cholesky of ``S``, χ² gate, eigenvalue repair with a warning); the other
-filters go through their classes. ``"jazwinski"`` gets the noise-input matrix
+Filters (:mod:`.filter_drivers`): every variant runs its predict/update
+through numba kernels (same equations as its class in :mod:`.filters`: Joseph
+form, Cholesky of ``S``, χ² gate, eigenvalue repair with a warning; the
+set-membership bound minimised by a compiled bounded Brent search);
+``IntegrationConfig(engine="python")`` runs the reference classes instead (the
+tests compare the two to 1e-9). ``"jazwinski"`` gets the noise-input matrix
 ``G = Q_k^{1/2}`` with ``Q₀ = I`` (q̂ scales the per-epoch process noise);
-``"adaptive"`` is ``AdaptiveKalmanFilter(mode="q")``.
+``"adaptive"`` is ``AdaptiveKalmanFilter(mode="q")`` over a window of
+``adaptive_window`` epochs, or the growing mean (eq. 3.28) with 0.
 
 Smoothing (``IntegrationConfig(smooth=True)``): fixed-interval RTS over the
 epochs, with the closed-loop feedback treated as a known input (see
@@ -82,8 +85,7 @@ from .. import rotation as rot
 from ..errors import InputError
 from ..mechanization.navigator import Navigator, NavigatorConfig, trajectory_frame
 from .error_model import ErrorModel
-from .filters import (AdaptiveKalmanFilter, JazwinskiFilter, KalmanFilter,
-                      SequentialKalmanFilter, SetMembershipFilter)
+from .filter_drivers import ENGINES, make_filter
 from .health import HealthConfig
 from .pipeline import IntegrationRun, extrapolate
 
@@ -146,6 +148,12 @@ class IntegrationConfig:
         scatter of consistent innovations, inflated all of Q and gave a 1.8°
         heading RMS instead of the KF's 0.07°; with it 0.5°, still consistent
         with Q 100x too small).
+    adaptive_window
+        Epochs of the adaptive filter's sliding window; 0: the growing mean over
+        all past epochs (thesis eq. 3.28).
+    engine
+        ``"kernels"`` (numba, default) or ``"python"`` (the reference classes of
+        :mod:`.filters`; same results, 10-1000x slower).
     dt_cov
         Covariance-propagation interval [s] (rounded to whole IMU samples, at
         least one).
@@ -219,6 +227,8 @@ class IntegrationConfig:
 
     states: int = 15
     filter: str = "kf"
+    adaptive_window: int = 20
+    engine: str = "kernels"
     dt_cov: float = 0.1
     sigma_pos: Any = 5.0
     sigma_vel: Any = 0.5
@@ -261,6 +271,12 @@ class IntegrationConfig:
             raise ValueError(f"states must be 15 or 21, got {self.states!r}")
         if self.filter not in FILTERS:
             raise ValueError(f"filter must be one of {', '.join(FILTERS)}; got {self.filter!r}")
+        if self.engine not in ENGINES:
+            raise ValueError(f"engine must be one of {', '.join(ENGINES)}; got {self.engine!r}")
+        if isinstance(self.adaptive_window, bool) or int(self.adaptive_window) != \
+                self.adaptive_window or self.adaptive_window < 0:
+            raise ValueError("adaptive_window must be a whole number of epochs >= 0 (0: the "
+                             f"growing mean); got {self.adaptive_window!r}")
         if self.feedback not in ("closed", "open"):
             raise ValueError(f"feedback must be 'closed' or 'open'; got {self.feedback!r}")
         if not self.dt_cov > 0:
@@ -405,21 +421,6 @@ def _imu_from_frame(imu) -> tuple:
 
 
 # ----------------------------------------------------------------------------- filter
-def _make_filter(cfg: IntegrationConfig, P0: np.ndarray):
-    n = P0.shape[0]
-    x0 = np.zeros(n)
-    gp = cfg.gate_probability
-    if cfg.filter == "kf":
-        return KalmanFilter(x0, P0, gate_probability=gp)
-    if cfg.filter == "sequential":
-        return SequentialKalmanFilter(x0, P0, gate_probability=gp, gate_mode="vector")
-    if cfg.filter == "adaptive":
-        return AdaptiveKalmanFilter(x0, P0, gate_probability=gp, mode="q", window=20)
-    if cfg.filter == "jazwinski":
-        return JazwinskiFilter(x0, P0, gate_probability=gp, significance=1.0)
-    return SetMembershipFilter(x0, P0 * _smf_scale(cfg, n), scale=np.sqrt(np.diag(P0)))
-
-
 def _smf_scale(cfg: IntegrationConfig, m: int) -> float:
     p = 0.9973 if cfg.gate_probability is None else cfg.gate_probability
     return float(chi2.ppf(p, m))
@@ -476,10 +477,12 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
     cfg = config or IntegrationConfig()
     t, gyro, accel = _check_imu(*_imu_from_frame(imu))
     sig0 = cfg.initial_sigma()
-    filt = _make_filter(cfg, np.diag(sig0 ** 2))
     n = len(sig0)
-    run = IntegrationRun(cfg, t, gyro, accel, pva0, filt,
-                         _smf_scale(cfg, n) if cfg.filter == "set-membership" else 1.0,
+    smf_scale = _smf_scale(cfg, n) if cfg.filter == "set-membership" else 1.0
+    filt = make_filter(cfg.filter, np.diag(sig0 ** 2), gate_probability=cfg.gate_probability,
+                       smf_scale=smf_scale, adaptive_window=cfg.adaptive_window,
+                       engine=cfg.engine)
+    run = IntegrationRun(cfg, t, gyro, accel, pva0, filt, smf_scale,
                          gnss=gnss, baro=baro, odometer=odometer, zupt=zupt)
     run.progress = progress
     # covariance repairs (eigenvalue clipping, each a RuntimeWarning of the filter) are
@@ -521,7 +524,7 @@ def _result(run: IntegrationRun, cfg: IntegrationConfig, caught: list, tic: floa
     if repairs:
         warnings.warn(f"integrate: {len(repairs)} covariance repair(s) or numerical warnings; "
                       f"first: {repairs[0]}", RuntimeWarning, stacklevel=3)
-    final_sigma = ({c: float(sig_df[c].iloc[-1]) for c in names} if len(sig_df) else {})
+    final_sigma = (dict(zip(names, np.sqrt(var[-1]).tolist())) if len(sig_df) else {})
     health = run.health.summary(innov_df, final_sigma, nis_test=not run.smf)
     events = pd.DataFrame([e.to_dict() for e in run.health.events],
                           columns=["t", "aid", "action", "reason", "states", "info"])

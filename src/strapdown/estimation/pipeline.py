@@ -20,9 +20,10 @@ One :class:`IntegrationRun` per call of
 6. **record** (:meth:`record_epoch`): the corrected solution at ``t_e``, the σ,
    the sensor-error estimate.
 
-The plain Kalman filter runs its predict/update through the numba kernels of
-:mod:`._integration_kernels`; the other filters through their classes. No
-Python runs per IMU sample: per chunk and per measurement only.
+Every filter is driven through one interface (:mod:`.filter_drivers`): by
+default the numba kernels of :mod:`.fast_filters` / :mod:`.fast_set_membership`,
+or the reference classes of :mod:`.filters` (``IntegrationConfig(engine="python")``).
+No Python runs per IMU sample: per chunk and per measurement only.
 """
 from __future__ import annotations
 
@@ -32,26 +33,17 @@ from collections import deque
 import numpy as np
 
 from .. import rotation as rot
-from .._earth_kernels import radii_of_curvature_nb
 from ..mechanization import _nav_kernels as nk
 from ..mechanization.navigator import Navigator, NavigatorConfig
-from ._integration_kernels import (_acceleration_n_nb, _correct_nb, _intervals_nb,
-                                   _kf_predict_nb, _kf_update_nb, _propagate_nb)
+from ._integration_kernels import _acceleration_n_nb, _correct_nb, _intervals_nb, _propagate_nb
+from ._pipeline_kernels import _compensate_nb, _extrapolate_nb
 from .aids import BaroAid, GnssAid, Measurement, NhcAid, OdometerAid, ZuptAid
-from .filters import (AdaptiveKalmanFilter, FilterDivergenceError, JazwinskiFilter,
-                      KalmanFilter, SetMembershipFilter)
 from .health import (ABSOLUTE_AIDS, HealthEvent, HealthMonitor, heading_error_from_increments,
                      inflate_covariance, inflation_factor, reset_covariance)
 
 __all__ = ["IntegrationRun", "correct_navigator", "extrapolate"]
 
 _NAN3 = [math.nan] * 3
-
-
-def _psd_sqrt(A: np.ndarray) -> np.ndarray:
-    """``L`` with ``L Lᵀ = A`` for a symmetric PSD ``A`` (eigen-decomposition, negatives clipped)."""
-    w, V = np.linalg.eigh(0.5 * (A + A.T))
-    return V * np.sqrt(np.clip(w, 0.0, None))
 
 
 class IntegrationRun:
@@ -66,7 +58,8 @@ class IntegrationRun:
     pva0
         Initial navigator state (degrees).
     filt
-        The filter (its ``P`` the initial covariance).
+        The filter (its ``P`` the initial covariance), with the interface of
+        :mod:`.filter_drivers`.
     smf_scale
         ``chi2`` scale of the set-membership bounds (1 for the others).
     aids
@@ -83,11 +76,10 @@ class IntegrationRun:
         self.n = n = model.n
         self.filt = filt
         self.P0_diag = np.diagonal(filt.P).copy()
-        self.smf = isinstance(filt, SetMembershipFilter)
+        self.smf = cfg.filter == "set-membership"
         self.smf_scale = smf_scale
-        self.jaz = isinstance(filt, JazwinskiFilter)
-        self.fast = type(filt) is KalmanFilter
         self.closed = cfg.feedback == "closed"
+        self.output_every = int(cfg.output_every)
         self.lever = np.broadcast_to(np.asarray(cfg.lever_arm, dtype=float), (3,)).copy()
         self.latency = float(cfg.latency)
         self.wheel = np.broadcast_to(np.asarray(cfg.wheel_lever_arm, dtype=float), (3,)).copy()
@@ -166,41 +158,32 @@ class IntegrationRun:
         filt, model = self.filt, self.model
         s, e = self.k_done + 1, k_end + 1
         gi, ai = self.gyro[s:e], self.accel[s:e]
-        if self.closed:
-            gi, ai = model.compensate_arrays(gi, ai, self.dts[s:e], self.sens)
-            gi = np.ascontiguousarray(gi)
-            ai = np.ascontiguousarray(ai)
+        if self.closed and self.sens.any():
+            gi, ai = np.empty_like(gi), np.empty_like(ai)
+            _compensate_nb(self.gyro[s:e], self.accel[s:e], self.dts[s:e], self.sens,
+                           model.ncore, model.i_mis, gi, ai)
         out = self.nav.process_arrays(self.t[s:e], gi, ai)
         out_nb = out if len(out) else np.empty((0, 14))
         rows, f_b, w_b, T = _intervals_nb(self.t[s - 1:e], gi, ai,
                                           np.ascontiguousarray(out_nb[:, 0]), out_nb,
                                           self.last_row, self.m_cov)
         args = (rows, f_b, w_b, T, self.qdiag, model.ncore, model.i_mis, self.tau_g, self.tau_a)
-        if self.fast and not self.smooth and not filt.x.any():
-            # closed-loop KF between updates: the state is zero, propagate P in place
+        if filt.inplace and not self.smooth and not filt.x.any():
+            # closed loop between updates the state is zero: P is propagated in place
             _propagate_nb(*args, self.I_n, filt.P, False)
-            if not math.isfinite(float(filt.P.sum())):
-                raise FilterDivergenceError("integrate: non-finite covariance after propagation")
+            filt.after_inplace()
         else:
             Phi = self.I_n.copy()
             Q = np.zeros((self.n, self.n))
             _propagate_nb(*args, Phi, Q, True)
-            if self.jaz:
-                # G = Q_k^(1/2), Q0 = I: Jazwinski's q̂ I becomes a scale correction of Q_k
-                filt.predict(Phi, self.I_n, _psd_sqrt(Q))
-            elif self.fast:
-                if not math.isfinite(float(Phi.sum()) + float(Q.sum())):
-                    raise FilterDivergenceError("integrate: non-finite transition or process "
-                                                "noise")
-                _kf_predict_nb(filt.x, filt.P, Phi, Q)
-            else:
-                filt.predict(Phi, Q)
+            filt.predict(Phi, Q)
             if self.smooth:
                 self.phi_acc = Phi @ self.phi_acc
         if len(out):
             self.last_row = out[-1, :11].copy()
-            idx = np.arange(self.out_count, self.out_count + len(out))
-            self.traj_parts.append(out[(idx % int(self.cfg.output_every)) == 0])
+            every = self.output_every
+            # the rows whose running count is a multiple of output_every
+            self.traj_parts.append(out if every == 1 else out[(-self.out_count) % every::every])
             self.out_count += len(out)
         self.w_last, self.f_last = w_b[-1], f_b[-1]
         self.k_done = k_end
@@ -208,39 +191,8 @@ class IntegrationRun:
     # ------------------------------------------------------------------ step 4: update + gate
     def _apply(self, meas: Measurement, gate: bool = True):
         """One filter update; ``(nu, S, accepted, nis, threshold)``."""
-        filt = self.filt
-        z, H, R = meas.z, meas.H, meas.R
-        m = len(z)
-        if self.fast:
-            nu = np.empty(m)
-            S = np.empty((m, m))
-            thr = filt._gate(m) if gate else None
-            st, nis = _kf_update_nb(filt.x, filt.P, z, np.ascontiguousarray(H, dtype=float),
-                                    np.ascontiguousarray(R, dtype=float),
-                                    -1.0 if thr is None else float(thr), nu, S)
-            filt.n_updates += 1
-            if st == -1:
-                raise FilterDivergenceError("KalmanFilter: innovation covariance S not "
-                                            "positive definite")
-            if st == 0:
-                filt.n_rejected += 1
-            elif st == -2:
-                filt._check_cov("update")          # repairs (with a warning) like KalmanFilter
-            return nu, S, st != 0, nis, thr
-        if self.smf:
-            rec = filt.update(z, H, R * self.smf_scale)
-        else:
-            saved = filt.gate_probability
-            if not gate:
-                filt.gate_probability = None
-            try:
-                if isinstance(filt, AdaptiveKalmanFilter):
-                    rec = filt.update(z, H, R, channel=meas.aid)
-                else:
-                    rec = filt.update(z, H, R)
-            finally:
-                filt.gate_probability = saved
-        return rec.innovation, rec.S, bool(rec.accepted), rec.nis, rec.threshold
+        R = meas.R * self.smf_scale if self.smf else meas.R
+        return self.filt.update(meas.z, meas.H, R, gate, meas.aid)
 
     def update(self, te: float, meas: Measurement, rebuild) -> None:
         """Gate and apply one measurement; on a lock-out trigger recover (inflate or
@@ -454,12 +406,9 @@ def correct_navigator(nav: Navigator, dx: np.ndarray) -> None:
 
 def extrapolate(est: np.ndarray, dt_al: float, a_n: np.ndarray) -> np.ndarray:
     """Move a solution row from the navigator time ``t_n`` to ``t_e = t_n + dt_al``:
-    position with ``v dt + a dt^2 / 2``, velocity with ``a dt`` (``a_n`` NED)."""
-    est = est.copy()
-    r_m, r_n = radii_of_curvature_nb(est[1])
-    d = est[4:7] * dt_al + 0.5 * a_n * dt_al * dt_al
-    est[1] += d[0] / (r_m + est[3])
-    est[2] += d[1] / ((r_n + est[3]) * math.cos(est[1]))
-    est[3] -= d[2]
-    est[4:7] += a_n * dt_al
-    return est
+    position with ``v dt + a dt^2 / 2``, velocity with ``a dt`` (``a_n`` NED)
+    (:func:`._pipeline_kernels._extrapolate_nb`)."""
+    out = np.empty(len(est))
+    _extrapolate_nb(np.ascontiguousarray(est, dtype=float), float(dt_al),
+                    np.ascontiguousarray(a_n, dtype=float), out)
+    return out
