@@ -379,7 +379,7 @@ def _nav_row(k=0):
 @pytest.mark.parametrize("n, tau", [(15, 0.0), (21, 0.0), (15, 300.0), (21, 50.0)])
 def test_propagation_kernel_matches_dense_numpy(n, tau):
     """Block kernel vs the dense recursion in numpy with ErrorModel.F (module notes)."""
-    from strapdown.estimation._integration_kernels import _propagate_nb
+    from strapdown.estimation._propagation_kernels import _propagate_nb
     rng = np.random.default_rng(n)
     K, T = 30, 0.05
     rows = np.array([_nav_row(k) for k in range(K)])

@@ -73,7 +73,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import earth
 from .. import rotation as rot
-from ._integration_kernels import _fill_F_nb
+from ._propagation_kernels import _fill_F_nb
 
 __all__ = ["ErrorModel", "ErrorModelNoise", "BIAS_MODELS", "nav_state_error"]
 

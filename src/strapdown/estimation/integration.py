@@ -83,7 +83,7 @@ from scipy.stats import chi2
 
 from .. import rotation as rot
 from ..errors import InputError
-from ..mechanization.navigator import Navigator, NavigatorConfig, trajectory_frame
+from ..mechanization.navigator import trajectory_frame
 from .error_model import ErrorModel
 from .filter_drivers import ENGINES, make_filter
 from .health import HealthConfig

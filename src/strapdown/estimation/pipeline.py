@@ -35,7 +35,8 @@ import numpy as np
 from .. import rotation as rot
 from ..mechanization import _nav_kernels as nk
 from ..mechanization.navigator import Navigator, NavigatorConfig
-from ._integration_kernels import _acceleration_n_nb, _correct_nb, _intervals_nb, _propagate_nb
+from ._integration_kernels import _acceleration_n_nb, _correct_nb
+from ._propagation_kernels import _intervals_nb, _propagate_nb
 from ._pipeline_kernels import _compensate_nb, _extrapolate_nb
 from .aids import BaroAid, GnssAid, Measurement, NhcAid, OdometerAid, ZuptAid
 from .health import (ABSOLUTE_AIDS, HealthEvent, HealthMonitor, heading_error_from_increments,
