@@ -1,6 +1,6 @@
 """Microbenchmark of the covariance-propagation kernel of the INS/GNSS integration.
 
-Times :func:`strapdown.estimation._integration_kernels._propagate_nb` (and
+Times :func:`strapdown.estimation._propagation_kernels._propagate_nb` (and
 :func:`_intervals_nb`) on the chunks of the ``strapdown bench`` cases: 21 states,
 200 intervals of one 200 Hz sample per GNSS epoch; 15 states, 10 intervals of 0.1 s
 (100 samples of 1 kHz). Reported per interval: the median over ``--repeats`` of
