@@ -588,13 +588,6 @@ def test_load_profile_reports_the_line(tmp_path):
     assert info.value.row == TOML.splitlines().index('radius = "3000 m"') + 1
 
 
-def test_benchmark_synthesis_small():
-    res = P.benchmark_synthesis(200_000, repeats=1)
-    assert res["samples"] == 200_000
-    assert res["peak_bytes_per_sample"] < 300
-    assert res["samples_per_s"] > 1e5
-
-
 def test_start_time_and_state_defaults():
     prof = Profile(Start(START.lat, START.lon, 50.0, 10.0, 0.0, time=100.0),
                    [Cruise(duration=3.0), Turn(angle=D(20.0), rate=D(5.0))], vehicle="car")

@@ -13,10 +13,30 @@ A compiled profile is a set of contiguous float64/int64 arrays:
     Vibration events active in each piece (-1: none) and their parameters.
 ``opt`` (2,)
     ``[coordinated bank (1.0 or 0.0), g used for the bank angle]``.
-``ct`` (C + 1,), ``cs`` (C, 3), ``cc`` (C, 3, NCHEB)
+``ct`` (C + 1,), ``cs`` (C, 3), ``cc`` (C, 3, NCHEB), ``cn`` (C, 3) int64
     Position cells (inside pieces): start values (lat, lon, alt) and
     Chebyshev coefficients (in ``2 (t - ct[c]) / (ct[c+1] - ct[c]) - 1``) of
-    the change from the start value.
+    the change from the start value; only the first ``cn[c, j]`` coefficients
+    are summed (the others are below 1e-3 ulp of the value, most are zero).
+
+Evaluation cost. The kernels evaluate the model at single times (no Python per
+sample; :func:`increments` in parallel over blocks of samples, the others serial,
+which compiles faster); the IMU kernels spend their time per quadrature node (2 to
+8 per sample) in the trigonometric functions. So:
+
+- sines and cosines of the attitude angles and the bank and flight-path angles
+  are memoized in the scratch array (:func:`_sincos`): recomputed only when the
+  angle changes, so constant roll, pitch or heading (cruise, steady turns,
+  climbs) costs nothing, with bit-identical results;
+- the latitude's sine and cosine come from those of the cell's start latitude
+  and the Taylor series of the small change (:func:`_sincos_near`; within an ulp);
+- :func:`_kin` reads the current piece from a record in the scratch array
+  (:func:`load_piece`) instead of taking the model arrays: a call with two
+  arguments, not some fifty (numba passes each array as its fields), and
+  :func:`_imu_at` is inlined;
+- the Chebyshev sums stop at ``cn`` terms;
+- the blocks are visited in a scattered order (:func:`spread_stride`) so that
+  the threads share the expensive (vibration) parts of a flight.
 
 Equations (Savage, *Strapdown Analytics* 2nd ed., sec. 4.1-4.4; Groves 2nd ed.,
 eq. 2.111, 5.44, 5.54) are given in :mod:`strapdown.motion.profile`.
@@ -34,22 +54,35 @@ EV_SIZE = 16
 EV_T0, EV_T1, EV_RAMP, EV_OMEGA, EV_ANG, EV_ANG_PH, EV_LIN, EV_LIN_PH = 0, 1, 2, 3, 4, 7, 10, 13
 OPT_COORDINATED, OPT_G = 0, 1
 GRAV_SOMIGLIANA, GRAV_J2 = 0, 1
-SCRATCH = 21
-# scratch layout of _kin: v_n (0:3), dv_n/dt (3:6), mat_nb row-major (6:15),
-# w_nb_b (15:18), roll, pitch, yaw (18:21)
+# scratch array of _kin (see scratch()): outputs v_n (0:3), dv_n/dt (3:6), mat_nb row-major
+# (6:15), w_nb_b (15:18), roll, pitch, yaw (18:21); memo (21:38): argument(s) then value(s)
+# for roll, pitch, yaw, the bank angle, the flight-path angle and the latitude at the
+# start of the cell (_imu_at); the record of the current piece (load_piece): its index,
+# start time, 1 / length, the options, the number of vibration events, the channel
+# coefficients and the events' parameters
+MEMO_ROLL, MEMO_PITCH, MEMO_YAW, MEMO_BANK, MEMO_FPA, MEMO_LAT = 21, 24, 27, 30, 32, 35
+REC_K, REC_T0, REC_IL, REC_COORD, REC_G, REC_NEV = 38, 39, 40, 41, 42, 43
+REC_PC = 44                              # NCH * NCOEF coefficients, channel-major
+REC_EV = REC_PC + NCH * NCOEF            # MAX_EV * EV_SIZE event parameters
+SCRATCH = REC_EV + MAX_EV * EV_SIZE
+NEAR = 1e-3    # |d| [rad] up to which _sincos_near uses the Taylor series of sin d, cos d
+NAV_COLS = 13  # lat, lon [deg], alt, VN, VE, VD, roll, pitch, heading [deg], q_nb (4)
 BLOCK = 4096   # samples per parallel work item
+_R2D = 180.0 / np.pi  # as numpy's degrees()
 
 
 @njit(cache=True, inline="always")
-def _poly(pc, k, ch, x):
-    """Value, first and second x-derivative of a channel polynomial (Horner)."""
-    p = pc[k, ch, NCOEF - 1]
+def _poly(s, ch, x):
+    """Value, first and second x-derivative of channel ``ch`` of the piece record in the
+    scratch ``s`` (Horner)."""
+    o = REC_PC + ch * NCOEF
+    p = s[o + NCOEF - 1]
     d = 0.0
     e = 0.0
     for j in range(NCOEF - 2, -1, -1):
         e = e * x + d
         d = d * x + p
-        p = p * x + pc[k, ch, j]
+        p = p * x + s[o + j]
     return p, d, 2.0 * e
 
 
@@ -75,17 +108,116 @@ def find(edges, t):
     return k
 
 
+@njit(cache=True, inline="always")
+def find_from(edges, t, k):
+    """:func:`find` with the guess ``k`` (the same result; no search when it is right)."""
+    last = edges.shape[0] - 2
+    if (k == 0 or edges[k] <= t) and (k == last or t < edges[k + 1]):
+        return k
+    return find(edges, t)
+
+
 @njit(cache=True)
-def _kin(t, k, pt, pc, pev, ev, opt, s):
-    """Kinematics at ``t`` in piece ``k``: NED velocity and its rate, attitude, body rate."""
-    t0 = pt[k]
-    il = 1.0 / (pt[k + 1] - t0)
-    x = (t - t0) * il
-    u, du, _ = _poly(pc, k, CH_U, x)
-    psi, r, ddpsi = _poly(pc, k, CH_PSI, x)
-    w, dw, _ = _poly(pc, k, CH_W, x)
-    phm, dphm, _ = _poly(pc, k, CH_PHI, x)
-    thm, dthm, _ = _poly(pc, k, CH_THE, x)
+def step_range(t):
+    """Shortest and longest step ``t[i+1] - t[i]`` (``inf, 0`` for fewer than two times)."""
+    lo = np.inf
+    hi = 0.0
+    for i in range(t.shape[0] - 1):
+        d = t[i + 1] - t[i]
+        if d < lo:
+            lo = d
+        if d > hi:
+            hi = d
+    return lo, hi
+
+
+@njit(cache=True)
+def spread_stride(n):
+    """Stride ``q`` coprime with ``n`` near ``0.618 n``: ``(i * q) % n`` is a bijection of
+    ``range(n)`` that scatters consecutive ``i``. The kernels visit their blocks in this
+    order, so that the contiguous share of the blocks that the static schedule of
+    ``prange`` gives each thread spans the whole flight (blocks of vibration cost about
+    three times more nodes than the others)."""
+    q = max(1, int(0.6180339887498949 * n))
+    while True:
+        a, b = q, n
+        while b:
+            a, b = b, a % b
+        if a == 1:
+            return q
+        q += 1
+
+
+@njit(cache=True)
+def scratch():
+    """Scratch array of :func:`_kin` with an empty memo (NaN arguments) and no piece."""
+    s = np.empty(SCRATCH)
+    s[:] = np.nan
+    s[REC_K] = -1.0
+    return s
+
+
+@njit(cache=True, inline="always")
+def load_piece(k, pt, pc, pev, ev, opt, s):
+    """Copy what :func:`_kin` needs of piece ``k`` into the scratch ``s`` (unless it is
+    there): a few scalars to pass instead of the model arrays."""
+    if s[REC_K] == k:
+        return
+    s[REC_K] = k
+    s[REC_T0] = pt[k]
+    s[REC_IL] = 1.0 / (pt[k + 1] - pt[k])
+    s[REC_COORD] = opt[OPT_COORDINATED]
+    s[REC_G] = opt[OPT_G]
+    for ch in range(NCH):
+        for j in range(NCOEF):
+            s[REC_PC + ch * NCOEF + j] = pc[k, ch, j]
+    n = 0
+    for j in range(MAX_EV):
+        e = pev[k, j]
+        if e < 0:
+            break
+        for m in range(EV_SIZE):
+            s[REC_EV + j * EV_SIZE + m] = ev[e, m]
+        n += 1
+    s[REC_NEV] = n
+
+
+@njit(cache=True, inline="always")
+def _sincos(a, s, j):
+    """``sin(a), cos(a)``, memoized in ``s[j:j+3]`` (argument, sine, cosine)."""
+    if a != s[j]:
+        s[j] = a
+        s[j + 1] = np.sin(a)
+        s[j + 2] = np.cos(a)
+    return s[j + 1], s[j + 2]
+
+
+@njit(cache=True, inline="always")
+def _sincos_near(a, d, s, j):
+    """``sin(a + d), cos(a + d)`` for a small ``d``, with ``sin a, cos a`` memoized in
+    ``s[j:j+3]``: the angle-sum formulas with the Taylor series of ``sin d`` and
+    ``cos d - 1`` (truncation below 3e-25 for ``|d| <= NEAR``; beyond, ``sin``, ``cos``
+    of ``a + d``). One sine-cosine per cell instead of one per point."""
+    if abs(d) > NEAR:
+        return np.sin(a + d), np.cos(a + d)
+    sa, ca = _sincos(a, s, j)
+    d2 = d * d
+    sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0))
+    cm = -0.5 * d2 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0))
+    return sa + (sa * cm + ca * sd), ca + (ca * cm - sa * sd)
+
+
+@njit(cache=True)
+def _kin(t, s):
+    """Kinematics at ``t`` in the piece loaded in ``s`` (:func:`load_piece`): NED velocity
+    and its rate, attitude, body rate, into ``s`` (layout above)."""
+    il = s[REC_IL]
+    x = (t - s[REC_T0]) * il
+    u, du, _ = _poly(s, CH_U, x)
+    psi, r, ddpsi = _poly(s, CH_PSI, x)
+    w, dw, _ = _poly(s, CH_W, x)
+    phm, dphm, _ = _poly(s, CH_PHI, x)
+    thm, dthm, _ = _poly(s, CH_THE, x)
     du *= il
     r *= il
     dr = ddpsi * il * il
@@ -93,10 +225,13 @@ def _kin(t, k, pt, pc, pev, ev, opt, s):
     dphm *= il
     dthm *= il
     # roll: coordinated bank atan(u r / g) plus the manoeuvre angle
-    if opt[OPT_COORDINATED] > 0.0:
-        g = opt[OPT_G]
+    if s[REC_COORD] > 0.0:
+        g = s[REC_G]
         q = u * r / g
-        phi = (np.arctan(q) if q != 0.0 else 0.0) + phm
+        if q != s[MEMO_BANK]:
+            s[MEMO_BANK] = q
+            s[MEMO_BANK + 1] = np.arctan(q) if q != 0.0 else 0.0
+        phi = s[MEMO_BANK + 1] + phm
         dphi = (du * r + u * dr) / (g * (1.0 + q * q)) + dphm
     else:
         phi = phm
@@ -104,7 +239,11 @@ def _kin(t, k, pt, pc, pev, ev, opt, s):
     # pitch: flight-path angle atan2(w, u) plus the manoeuvre angle
     uw = u * u + w * w
     if uw > 0.0:
-        th = (np.arctan2(w, u) if w != 0.0 else 0.0) + thm
+        if w != s[MEMO_FPA] or u != s[MEMO_FPA + 1]:
+            s[MEMO_FPA] = w
+            s[MEMO_FPA + 1] = u
+            s[MEMO_FPA + 2] = np.arctan2(w, u) if w != 0.0 else 0.0
+        th = s[MEMO_FPA + 2] + thm
         dth = (dw * u - w * du) / uw + dthm
     else:
         th = thm
@@ -114,13 +253,11 @@ def _kin(t, k, pt, pc, pev, ev, opt, s):
     n0 = n1 = n2 = 0.0
     m0 = m1 = m2 = 0.0
     lin = False
-    for j in range(MAX_EV):
-        e = pev[k, j]
-        if e < 0:
-            break
-        tau = t - ev[e, EV_T0]
-        dur = ev[e, EV_T1] - ev[e, EV_T0]
-        ramp = ev[e, EV_RAMP]
+    for j in range(int(s[REC_NEV])):
+        e = REC_EV + j * EV_SIZE
+        tau = t - s[e + EV_T0]
+        dur = s[e + EV_T1] - s[e + EV_T0]
+        ramp = s[e + EV_RAMP]
         if tau < ramp:
             env, denv = _smooth(tau / ramp)
             denv /= ramp
@@ -129,11 +266,11 @@ def _kin(t, k, pt, pc, pev, ev, opt, s):
             denv = -denv / ramp
         else:
             env, denv = 1.0, 0.0
-        om = ev[e, EV_OMEGA]
+        om = s[e + EV_OMEGA]
         for a in range(3):
-            amp = ev[e, EV_ANG + a]
+            amp = s[e + EV_ANG + a]
             if amp != 0.0:
-                arg = om * tau + ev[e, EV_ANG_PH + a]
+                arg = om * tau + s[e + EV_ANG_PH + a]
                 sa, ca = np.sin(arg), np.cos(arg)
                 ang = amp * env * sa
                 rate = amp * (denv * sa + env * om * ca)
@@ -146,10 +283,10 @@ def _kin(t, k, pt, pc, pev, ev, opt, s):
                 else:
                     yaw += ang
                     dyaw += rate
-            amp = ev[e, EV_LIN + a]
+            amp = s[e + EV_LIN + a]
             if amp != 0.0:
                 lin = True
-                arg = om * tau + ev[e, EV_LIN_PH + a]
+                arg = om * tau + s[e + EV_LIN_PH + a]
                 sa, ca = np.sin(arg), np.cos(arg)
                 # velocity -(B/W) env cos(arg): acceleration B env sin(arg) + ramp term
                 nv = -(amp / om) * env * ca
@@ -163,9 +300,9 @@ def _kin(t, k, pt, pc, pev, ev, opt, s):
                 else:
                     n2 += nv
                     m2 += nd
-    sf, cf = np.sin(phi), np.cos(phi)
-    st, ct = np.sin(th), np.cos(th)
-    sy, cy = np.sin(yaw), np.cos(yaw)
+    sf, cf = _sincos(phi, s, MEMO_ROLL)
+    st, ct = _sincos(th, s, MEMO_PITCH)
+    sy, cy = _sincos(yaw, s, MEMO_YAW)
     # mat_nb = Rz(yaw) Ry(pitch) Rx(roll)
     c00 = ct * cy
     c01 = -cf * sy + sf * st * cy
@@ -211,12 +348,12 @@ def _kin(t, k, pt, pc, pev, ev, opt, s):
 
 
 @njit(cache=True, inline="always")
-def _cheb(cc, c, j, x):
-    """Clenshaw sum of the Chebyshev series ``cc[c, j, :]`` at ``x`` in [-1, 1]."""
+def _cheb(cc, cn, c, j, x):
+    """Clenshaw sum of the Chebyshev series ``cc[c, j, :cn[c, j]]`` at ``x`` in [-1, 1]."""
     b1 = 0.0
     b2 = 0.0
     x2 = 2.0 * x
-    for m in range(cc.shape[2] - 1, 0, -1):
+    for m in range(cn[c, j] - 1, 0, -1):
         b0 = cc[c, j, m] + x2 * b1 - b2
         b2 = b1
         b1 = b0
@@ -228,19 +365,17 @@ def _cell_x(ct, c, t):
     return 2.0 * (t - ct[c]) / (ct[c + 1] - ct[c]) - 1.0
 
 
-@njit(cache=True)
-def _imu_at(t, k, c, pt, pc, pev, ev, opt, ct, cs, cc, grav, s):
-    """Ideal ``w_ib_b`` and ``f_b`` at ``t`` (piece ``k``, cell ``c``).
+@njit(cache=True, inline="always")
+def _imu_at(t, c, ct, cs, cc, cn, grav, s):
+    """Ideal ``w_ib_b`` and ``f_b`` at ``t`` (piece loaded in ``s``, cell ``c``).
 
     ``w_ib_b = w_nb_b + mat_bn (w_ie_n + w_en_n)``,
     ``f_b = mat_bn (dv_n/dt + (2 w_ie_n + w_en_n) x v_n - g_n)``.
     """
-    _kin(t, k, pt, pc, pev, ev, opt, s)
+    _kin(t, s)
     x = _cell_x(ct, c, t)
-    lat = cs[c, 0] + _cheb(cc, c, 0, x)
-    h = cs[c, 2] + _cheb(cc, c, 2, x)
-    sl = np.sin(lat)
-    cl = np.cos(lat)
+    sl, cl = _sincos_near(cs[c, 0], _cheb(cc, cn, c, 0, x), s, MEMO_LAT)
+    h = cs[c, 2] + _cheb(cc, cn, c, 2, x)
     sl2 = sl * sl
     q = 1.0 - E2 * sl2
     rn = A / np.sqrt(q)
@@ -289,7 +424,8 @@ def _imu_at(t, k, c, pt, pc, pev, ev, opt, ct, cs, cc, grav, s):
 
 
 @njit(cache=True, parallel=True)
-def increments(t, out, pt, pc, pev, ev, opt, ct, cs, cc, rule_n, rule_m, glx, glw, grav):
+def increments(t, out, pt, pc, pev, ev, opt, ct, cs, cc, cn, rule_n, rule_m, glx, glw,
+               grav):
     """Exact increments over ``(t[i-1], t[i]]`` into ``out[i, :6]``; ``out[0] = 0``.
 
     Each sample interval is split at the piece boundaries inside it; each part
@@ -301,11 +437,12 @@ def increments(t, out, pt, pc, pev, ev, opt, ct, cs, cc, rule_n, rule_m, glx, gl
     for j in range(6):
         out[0, j] = 0.0
     nblocks = (n - 1 + BLOCK - 1) // BLOCK
+    stride = spread_stride(nblocks)
     last_piece = pt.shape[0] - 2
     last_cell = ct.shape[0] - 2
-    for ib in prange(nblocks):
-        s = np.empty(SCRATCH)
-        i0 = ib * BLOCK
+    for jb in prange(nblocks):
+        s = scratch()
+        i0 = (jb * stride) % nblocks * BLOCK
         i1 = min(n - 1, i0 + BLOCK)
         k = find(pt, t[i0])
         c = find(ct, t[i0])
@@ -321,6 +458,7 @@ def increments(t, out, pt, pc, pev, ev, opt, ct, cs, cc, rule_n, rule_m, glx, gl
                     b = pt[k + 1]
                 else:
                     b = tb
+                load_piece(k, pt, pc, pev, ev, opt, s)
                 nn = rule_n[k]
                 mm = rule_m[k]
                 hs = (b - a) / mm
@@ -330,8 +468,7 @@ def increments(t, out, pt, pc, pev, ev, opt, ct, cs, cc, rule_n, rule_m, glx, gl
                         while c < last_cell and ct[c + 1] <= tq:
                             c += 1
                         wq = hs * glw[nn, q]
-                        wx, wy, wz, fx, fy, fz = _imu_at(tq, k, c, pt, pc, pev, ev, opt,
-                                                         ct, cs, cc, grav, s)
+                        wx, wy, wz, fx, fy, fz = _imu_at(tq, c, ct, cs, cc, cn, grav, s)
                         a0 += wq * wx
                         a1 += wq * wy
                         a2 += wq * wz
@@ -350,38 +487,97 @@ def increments(t, out, pt, pc, pev, ev, opt, ct, cs, cc, rule_n, rule_m, glx, gl
 
 
 @njit(cache=True)
-def rates(t, out, pt, pc, pev, ev, opt, ct, cs, cc, grav):
+def rates(t, out, pt, pc, pev, ev, opt, ct, cs, cc, cn, grav):
     """Ideal ``w_ib_b`` and ``f_b`` at the times ``t`` into ``out[:, :6]``."""
-    s = np.empty(SCRATCH)
+    s = scratch()
+    k = 0
+    c = 0
     for i in range(t.shape[0]):
-        k = find(pt, t[i])
-        c = find(ct, t[i])
+        k = find_from(pt, t[i], k)
+        c = find_from(ct, t[i], c)
+        load_piece(k, pt, pc, pev, ev, opt, s)
         out[i, 0], out[i, 1], out[i, 2], out[i, 3], out[i, 4], out[i, 5] = _imu_at(
-            t[i], k, c, pt, pc, pev, ev, opt, ct, cs, cc, grav, s)
+            t[i], c, ct, cs, cc, cn, grav, s)
 
 
 @njit(cache=True)
-def state(t, out, pt, pc, pev, ev, opt, ct, cs, cc):
+def state(t, out, pt, pc, pev, ev, opt, ct, cs, cc, cn):
     """Truth at ``t``: ``out[i] = lat, lon, alt, v_n (3), dv_n/dt (3), roll, pitch, yaw,
     w_nb_b (3), u, psi_dot, w`` (radians, SI; yaw not wrapped)."""
-    s = np.empty(SCRATCH)
+    s = scratch()
+    k = 0
+    c = 0
     for i in range(t.shape[0]):
-        k = find(pt, t[i])
-        c = find(ct, t[i])
-        _kin(t[i], k, pt, pc, pev, ev, opt, s)
+        k = find_from(pt, t[i], k)
+        c = find_from(ct, t[i], c)
+        load_piece(k, pt, pc, pev, ev, opt, s)
+        _kin(t[i], s)
         x = _cell_x(ct, c, t[i])
         for j in range(3):
-            out[i, j] = cs[c, j] + _cheb(cc, c, j, x)
+            out[i, j] = cs[c, j] + _cheb(cc, cn, c, j, x)
         for j in range(6):
             out[i, 3 + j] = s[j]
         for j in range(3):
             out[i, 9 + j] = s[18 + j]
             out[i, 12 + j] = s[15 + j]
-        il = 1.0 / (pt[k + 1] - pt[k])
-        xx = (t[i] - pt[k]) * il
-        out[i, 15] = _poly(pc, k, CH_U, xx)[0]
-        out[i, 16] = _poly(pc, k, CH_PSI, xx)[1] * il
-        out[i, 17] = _poly(pc, k, CH_W, xx)[0]
+        il = s[REC_IL]
+        xx = (t[i] - s[REC_T0]) * il
+        out[i, 15] = _poly(s, CH_U, xx)[0]
+        out[i, 16] = _poly(s, CH_PSI, xx)[1] * il
+        out[i, 17] = _poly(s, CH_W, xx)[0]
+
+
+@njit(cache=True, inline="always")
+def _deg_mod360(a):
+    """``a`` [rad] in degrees in [0, 360), as ``numpy.mod(numpy.degrees(a), 360)`` with
+    360 folded to 0."""
+    d = a * _R2D
+    m = np.fmod(d, 360.0)
+    if m != 0.0:
+        if m < 0.0:
+            m += 360.0
+    else:
+        m = 0.0
+    return m - 360.0 if m >= 360.0 else m
+
+
+@njit(cache=True)
+def navigation(t, out, pt, pc, pev, ev, opt, ct, cs, cc, cn):
+    """Navigation truth at ``t`` into ``out[:NAV_COLS, i]`` (one row per column):
+    ``lat, lon`` [deg], ``alt`` [m], ``VN, VE, VD`` [m/s], ``roll`` [deg, (-180, 180]],
+    ``pitch`` [deg], ``heading`` [deg, [0, 360)], ``q_nb = q_z(yaw) q_y(pitch) q_x(roll)``
+    (scalar first, ``q_w >= 0``)."""
+    s = scratch()
+    k = 0
+    c = 0
+    for i in range(t.shape[0]):
+        k = find_from(pt, t[i], k)
+        c = find_from(ct, t[i], c)
+        load_piece(k, pt, pc, pev, ev, opt, s)
+        _kin(t[i], s)
+        x = _cell_x(ct, c, t[i])
+        out[0, i] = (cs[c, 0] + _cheb(cc, cn, c, 0, x)) * _R2D
+        out[1, i] = (cs[c, 1] + _cheb(cc, cn, c, 1, x)) * _R2D
+        out[2, i] = cs[c, 2] + _cheb(cc, cn, c, 2, x)
+        out[3, i] = s[0]
+        out[4, i] = s[1]
+        out[5, i] = s[2]
+        roll, pitch, yaw = s[18], s[19], s[20]
+        out[6, i] = np.arctan2(np.sin(roll), np.cos(roll)) * _R2D
+        out[7, i] = pitch * _R2D
+        out[8, i] = _deg_mod360(yaw)
+        sr, cr = np.sin(0.5 * roll), np.cos(0.5 * roll)
+        sp, cp = np.sin(0.5 * pitch), np.cos(0.5 * pitch)
+        sy, cy = np.sin(0.5 * yaw), np.cos(0.5 * yaw)
+        qw = cr * cp * cy + sr * sp * sy
+        qx = sr * cp * cy - cr * sp * sy
+        qy = cr * sp * cy + sr * cp * sy
+        qz = cr * cp * sy - sr * sp * cy
+        sign = -1.0 if qw < 0.0 else 1.0
+        out[9, i] = sign * qw
+        out[10, i] = sign * qx
+        out[11, i] = sign * qy
+        out[12, i] = sign * qz
 
 
 # ------------------------------------------------------------------------------------
@@ -399,9 +595,10 @@ def _cell(a, b, k, lat_a, lon_a, h_a, pt, pc, pev, ev, opt, xs, v2c, integ, emat
     npt = xs.shape[0]
     nc = integ.shape[0]
     half = 0.5 * (b - a)
+    load_piece(k, pt, pc, pev, ev, opt, s)
     for j in range(npt):
         tj = a + half * (xs[j] + 1.0)
-        _kin(tj, k, pt, pc, pev, ev, opt, s)
+        _kin(tj, s)
         vel[j, 0] = s[0]
         vel[j, 1] = s[1]
         vel[j, 2] = s[2]
@@ -496,7 +693,7 @@ def build_cells(bounds, piece, pt, pc, pev, ev, opt, bw, lat0, lon0, h0, xs, v2c
     ct = np.empty(cap + 1)
     cs = np.empty((cap, 3))
     cc = np.empty((cap, 3, nc))
-    s = np.empty(SCRATCH)
+    s = scratch()
     vel = np.empty((npt, 3))
     fval = np.empty(npt)
     coef = np.empty(npt)

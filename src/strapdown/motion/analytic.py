@@ -32,7 +32,8 @@ eq. 4.1-1 and 4.3-1; Groves 2nd ed., eq. 5.24 and 5.36):
   integrands (8 nodes per sub-interval, sub-intervals chosen from the motion's
   highest angular frequency so the quadrature error is far below float64
   round-off), or, for ``int w_eb_b dt``, in closed form where the motion
-  provides it (stationary, coning, sculling, turn). The first row is zero: its
+  provides it (stationary, coning, sculling, turn); a stationary body's
+  increments are ``w_ib_b h`` and ``f_b h`` exactly. The first row is zero: its
   ``t`` is the initial time and its increment is not used.
 
 Accuracy note: the phase ``Omega t`` of an oscillation carries an absolute
@@ -270,7 +271,7 @@ class AnalyticMotion:
     _w_eb_b`` (all vectorized over a 1-D time array), the highest angular
     frequency ``_bandwidth`` [rad/s] present in the IMU integrands, and
     optionally ``_dtheta_eb(t)`` (closed-form ``int w_eb_b dt`` over consecutive
-    samples) and ``_fixed_position = True`` when ``r_e`` is constant.
+    samples) and ``_fixed_position = True`` (or a property) when ``r_e`` is constant.
 
     Public methods (all take times ``t`` [s] as a 1-D array):
 
@@ -482,7 +483,8 @@ class AnalyticMotion:
         Gauss-Legendre quadrature (``nodes`` per sub-interval; each interval is
         split so that (highest frequency x sub-interval) <= 2 rad, which puts the
         quadrature error below 1e-17 relative), with the ``w_eb_b`` part of
-        ``dtheta`` in closed form when the motion provides it.
+        ``dtheta`` in closed form when the motion provides it; a stationary body's
+        constant integrands are integrated exactly (``"auto"``).
 
         Parameters
         ----------
@@ -651,6 +653,18 @@ class Stationary(_AtPoint):
 
     def _dtheta_eb(self, t):
         return np.zeros((t.size - 1, 3))
+
+    def _increments(self, t, gravity, method, nodes):
+        if method != "auto" or t.size < 2:
+            return super()._increments(t, gravity, method, nodes)
+        # constant integrands: the increments are w_ib_b h and f_b h exactly
+        w, f = self._rates(t[:1], gravity)
+        h = np.diff(t)[:, None]
+        dth = np.zeros((t.size, 3))
+        dv = np.zeros((t.size, 3))
+        np.multiply(h, w, out=dth[1:])
+        np.multiply(h, f, out=dv[1:])
+        return dth, dv
 
 
 @dataclasses.dataclass(frozen=True)
@@ -1033,6 +1047,10 @@ class ConstantTurn(AnalyticMotion):
     @property
     def _bandwidth(self) -> float:
         return 2.0 * abs(self.turn_rate)
+
+    @property
+    def _fixed_position(self) -> bool:
+        return self.speed == 0.0          # a rotation in place
 
     @functools.cached_property
     def _mat_et(self) -> NDArray:

@@ -201,12 +201,13 @@ Public names: :class:`Profile`, :class:`Start`, the segments :class:`Hold`,
 :class:`Descend`, :class:`Roll`, :class:`Pitch`, :class:`Waypoints`, the
 superposed motions :class:`ConingVibration`, :class:`ScullingVibration`,
 :class:`Vibration`, :data:`TRAJECTORY_SCHEMA`, :data:`SEGMENT_SCHEMAS`,
-:func:`load_profile`, :func:`benchmark_synthesis`.
+:func:`load_profile`, :func:`benchmark_synthesis` (on :data:`BENCHMARK_SCENARIO`).
 """
 from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import time
 import tomllib
 import tracemalloc
@@ -223,12 +224,13 @@ from .. import earth
 from ..config import G0, ConfigError, Spec
 from ..errors import InputError
 from . import _profile_kernels as pk
-from .analytic import _GL_NODES, INCREMENT_COLUMNS, AnalyticMotion, _gravity_model, _m_v, _time
+from .analytic import (_GL_NODES, INCREMENT_COLUMNS, RATE_COLUMNS, TRAJECTORY_COLUMNS,
+                       AnalyticMotion, _gravity_model, _m_v, _time)
 
 __all__ = ["Profile", "Start", "Segment", "Hold", "Accelerate", "Cruise", "Turn", "Climb",
            "Descend", "Roll", "Pitch", "Waypoints", "ConingVibration", "ScullingVibration",
            "Vibration", "SEGMENT_TYPES", "TRAJECTORY_SCHEMA", "SEGMENT_SCHEMAS",
-           "load_profile", "benchmark_synthesis"]
+           "load_profile", "benchmark_synthesis", "BENCHMARK_SCENARIO"]
 
 SEGMENT_TYPES = ("hold", "accelerate", "cruise", "turn", "climb", "descend", "roll", "pitch",
                  "waypoints", "coning", "sculling", "vibration")
@@ -245,6 +247,7 @@ _CELL_TOL = 5e-14
 _PIECE_MAX = 100.0         # s
 _RULE_TOL = 1e-19
 _MERGE = 1e-9              # s: breakpoints closer than this are one
+_CHEB_TRIM = 1e-3 * 2.0 ** -52   # dropped Chebyshev tail, relative (see _cheb_lengths)
 
 
 # ======================================================================================
@@ -626,6 +629,7 @@ class _Model:
     ct: NDArray = None
     cs: NDArray = None
     cc: NDArray = None
+    cn: NDArray = None
 
     @property
     def arrays(self) -> tuple:
@@ -633,7 +637,7 @@ class _Model:
 
     @property
     def cells(self) -> tuple:
-        return self.ct, self.cs, self.cc
+        return self.ct, self.cs, self.cc, self.cn
 
 
 _S5 = np.array([0.0, 0.0, 0.0, 10.0, -15.0, 6.0])
@@ -794,8 +798,25 @@ def _compile(ta: float, tb: float, u0: float, psi0: float, ramps: Sequence[_Ramp
     return _Model(bounds, pc, pev, ev, opt, psi_off=psi_off)
 
 
-def _dummy_cells(pt: NDArray) -> tuple[NDArray, NDArray, NDArray]:
-    return (np.array([pt[0], pt[-1]]), np.zeros((1, 3)), np.zeros((1, 3, _CHEB_N + 2)))
+def _dummy_cells(pt: NDArray) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    return (np.array([pt[0], pt[-1]]), np.zeros((1, 3)), np.zeros((1, 3, _CHEB_N + 2)),
+            np.ones((1, 3), dtype=np.int64))
+
+
+def _cheb_lengths(cs: NDArray, cc: NDArray) -> NDArray:
+    """Number of Chebyshev coefficients to sum per cell and component, shape (C, 3).
+
+    Trailing coefficients are dropped while their absolute sum stays at most
+    ``_CHEB_TRIM`` (1e-3 ulp) of the component's scale ``max(|start value|, sum |c_m|,
+    1)``: the sum changes by less than that anywhere in the cell (``|T_m| <= 1``),
+    and not at all where the dropped coefficients are zero (most are: smooth cells
+    need a few terms of the degree-25 series).
+    """
+    mag = np.abs(cc)
+    tail = np.cumsum(mag[:, :, ::-1], axis=2)[:, :, ::-1]       # tail[m] = sum_{j >= m}
+    scale = np.maximum(np.maximum(np.abs(cs), tail[:, :, 0]), 1.0)
+    need = (tail > _CHEB_TRIM * scale[:, :, None]).sum(axis=2)   # tail is non-increasing
+    return np.ascontiguousarray(np.maximum(need, 1), dtype=np.int64)
 
 
 def _bandwidths(model: _Model) -> NDArray:
@@ -836,6 +857,7 @@ def _integrate(model: _Model, lat: float, lon: float, h: float) -> None:
     model.ct, model.cs, model.cc, status, t_bad = pk.build_cells(
         np.asarray(bounds), np.asarray(piece, dtype=np.int64), *model.arrays, model.bw, float(lat),
         float(lon), float(h), xs, v2c, integ, emat, _CELL_TOL, 1e-6)
+    model.cn = _cheb_lengths(model.cs, model.cc)
     if status == pk.STATUS_POLE:
         raise _PositionError(t_bad, "the trajectory comes closer than 0.5 deg to a pole")
     if status == pk.STATUS_UNRESOLVED:  # pragma: no cover - guard; bandwidths are upper bounds
@@ -1554,30 +1576,44 @@ class Profile(AnalyticMotion):
         w_en = earth.transport_rate_n(st[:, 0], st[:, 2], st[:, 3], st[:, 4])
         return st[:, 12:15] + np.einsum("nji,nj->ni", self._mat_nb(st), w_en)
 
+    def _nav_array(self, t: NDArray) -> NDArray:
+        """Navigation truth, shape (13, n): one row per :data:`TRAJECTORY_COLUMNS`."""
+        self._check_span(t)
+        out = np.empty((pk.NAV_COLS, t.size))
+        pk.navigation(np.ascontiguousarray(t, dtype=float), out, *self._model.arrays,
+                      *self._model.cells)
+        return out
+
     def _nav(self, t):
-        st = self._state(t)
-        roll, pitch, yaw = st[:, 9], st[:, 10], st[:, 11]
-        q = _euler_quat(roll, pitch, yaw)
-        hdg = np.mod(np.degrees(yaw), 360.0)
-        hdg = np.where(hdg >= 360.0, hdg - 360.0, hdg)
-        return {"lat": np.degrees(st[:, 0]), "lon": np.degrees(st[:, 1]), "alt": st[:, 2].copy(),
-                "VN": st[:, 3].copy(), "VE": st[:, 4].copy(), "VD": st[:, 5].copy(),
-                "roll": np.degrees(np.arctan2(np.sin(roll), np.cos(roll))),
-                "pitch": np.degrees(pitch), "heading": hdg,
-                "q_w": q[:, 0], "q_x": q[:, 1], "q_y": q[:, 2], "q_z": q[:, 3]}
+        return dict(zip(TRAJECTORY_COLUMNS, self._nav_array(t)))
 
     def trajectory(self, t: ArrayLike) -> pd.DataFrame:
         """True navigation state at ``t`` (see :meth:`AnalyticMotion.trajectory`): the
-        integrated geodetic position, ``v_n`` and the attitude of the model."""
-        return super().trajectory(t)
+        integrated geodetic position, ``v_n`` and the attitude of the model, from one
+        numba kernel writing straight into the frame's columns."""
+        t = _time(t)
+        return pd.DataFrame(self._nav_array(t).T, index=pd.Index(t, name="t"),
+                            columns=TRAJECTORY_COLUMNS, copy=False)
 
     # ---- sensors (NED form, numba) ------------------------------------------------------
-    def _rates(self, t: NDArray, gravity: str) -> tuple[NDArray, NDArray]:
+    def _rates_array(self, t: NDArray, gravity: str) -> NDArray:
+        """``w_ib_b`` and ``f_b`` at ``t``, shape (n, 6)."""
         self._check_span(t)
         out = np.empty((t.size, 6))
         pk.rates(np.ascontiguousarray(t, dtype=float), out, *self._model.arrays,
                  *self._model.cells, _GRAV[gravity])
+        return out
+
+    def _rates(self, t: NDArray, gravity: str) -> tuple[NDArray, NDArray]:
+        out = self._rates_array(t, gravity)
         return out[:, :3], out[:, 3:]
+
+    def imu_rates(self, t: ArrayLike, gravity: str = "somigliana") -> pd.DataFrame:
+        """Ideal IMU rate samples at ``t`` (see :meth:`AnalyticMotion.imu_rates`), from one
+        numba kernel writing straight into the frame."""
+        t = _time(t)
+        out = self._rates_array(t, _gravity_model(gravity))
+        return pd.DataFrame(out, index=pd.Index(t, name="t"), columns=RATE_COLUMNS, copy=False)
 
     def imu_increments(self, t: ArrayLike, gravity: str = "somigliana", *,
                        method: str = "auto", nodes: int = _GL_NODES) -> pd.DataFrame:
@@ -1613,18 +1649,22 @@ class Profile(AnalyticMotion):
         if method != "auto":
             raise InputError(f"method must be 'auto' or 'quadrature', got {method!r}",
                              column="method")
-        t = _time(t, increasing=True)
+        gravity = _gravity_model(gravity)
+        t = _time(t)
+        h_min, h_max = pk.step_range(t)        # one pass, no temporary
+        if not h_min > 0.0:
+            raise InputError("time must be strictly increasing", column="t")
         self._check_span(t)
-        out = self._increments_array(t, _gravity_model(gravity), int(nodes))
+        out = self._increments_array(t, gravity, int(nodes), h_max)
         return pd.DataFrame(out, index=pd.Index(t, name="t", copy=False),
                             columns=INCREMENT_COLUMNS, copy=False)
 
-    def _increments_array(self, t: NDArray, gravity: str, nodes: int) -> NDArray:
+    def _increments_array(self, t: NDArray, gravity: str, nodes: int, h: float) -> NDArray:
+        """Increments at the strictly increasing ``t`` of longest step ``h``, (n, 6)."""
         out = np.empty((t.size, 6))
         if t.size < 2:
             out[:] = 0.0
             return out
-        h = float(np.max(np.diff(t))) if t.size < 1_000_000 else _max_step(t)
         rn, rm = _rules(self._model.bw, h, nodes)
         pk.increments(t, out, *self._model.arrays, *self._model.cells, rn, rm, _GLX, _GLW,
                       _GRAV[gravity])
@@ -1639,15 +1679,6 @@ def pk_find(edges: NDArray, t: NDArray) -> NDArray:
     return np.clip(np.searchsorted(edges, t, side="right") - 1, 0, len(edges) - 2)
 
 
-def _max_step(t: NDArray, chunk: int = 1 << 16) -> float:
-    """Largest step of a long time array without a full-size temporary."""
-    best = 0.0
-    for s in range(0, t.size - 1, chunk):
-        e = min(t.size, s + chunk + 1)
-        best = max(best, float(np.max(t[s + 1:e] - t[s:e - 1])))
-    return best
-
-
 def _euler_mat(roll: NDArray, pitch: NDArray, yaw: NDArray) -> NDArray:
     """``Rz(yaw) Ry(pitch) Rx(roll)``, shape (n, 3, 3)."""
     sf, cf = np.sin(roll), np.cos(roll)
@@ -1658,16 +1689,6 @@ def _euler_mat(roll: NDArray, pitch: NDArray, yaw: NDArray) -> NDArray:
     m[:, 1, 0], m[:, 1, 1], m[:, 1, 2] = ct * sy, cf * cy + sf * st * sy, -sf * cy + cf * st * sy
     m[:, 2, 0], m[:, 2, 1], m[:, 2, 2] = -st, sf * ct, cf * ct
     return m
-
-
-def _euler_quat(roll: NDArray, pitch: NDArray, yaw: NDArray) -> NDArray:
-    """``q_nb = q_z(yaw) ⊗ q_y(pitch) ⊗ q_x(roll)`` from half angles, ``q_w >= 0``."""
-    sr, cr = np.sin(0.5 * roll), np.cos(0.5 * roll)
-    sp, cp = np.sin(0.5 * pitch), np.cos(0.5 * pitch)
-    sy, cy = np.sin(0.5 * yaw), np.cos(0.5 * yaw)
-    q = np.stack([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
-                  cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy], axis=-1)
-    return np.where(q[:, :1] < 0.0, -q, q)
 
 
 def load_profile(path: str | Path, table: str = "trajectory") -> Profile:
@@ -1699,60 +1720,176 @@ def load_profile(path: str | Path, table: str = "trajectory") -> Profile:
 # ======================================================================================
 # benchmark
 # ======================================================================================
-def _benchmark_profile(duration: float) -> Profile:
-    """A long aircraft flight: a racetrack circuit (half turns at a rate and at a
-    radius, climb, descent, speed changes, roll doublet) repeated to ``duration``."""
-    d = math.radians
-    pattern = [Cruise(duration=40.0), Turn(angle=d(180.0), rate=d(3.0)),
-               Climb(delta_altitude=300.0, vertical_speed=10.0),
-               Roll(angle=d(20.0), hold=2.0, doublet=True), Turn(angle=d(180.0), radius=4000.0),
-               Descend(delta_altitude=300.0, vertical_speed=10.0),
-               Accelerate(delta_speed=20.0, duration=20.0),
-               Accelerate(delta_speed=-20.0, duration=20.0)]
-    start = Start.from_deg(45.0, 7.0, 3000.0, 200.0, 30.0)
-    one = Profile(start, pattern).duration
-    segs = pattern * int(math.ceil(duration / one))
-    return Profile(start, segs)
+#: The ``[run]`` and ``[trajectory]`` tables of ``examples/scenarios/aircraft_flight.toml``
+#: (the shipped 54-minute flight: take-off, climb, turns, 15 min of coning, roll doublet,
+#: descent; the tests check that the two agree): what :func:`benchmark_synthesis` times.
+BENCHMARK_SCENARIO = """\
+[run]
+rate = "100 Hz"
+
+[trajectory]
+vehicle = "aircraft"
+[trajectory.start]
+lat = "50.40 deg"
+lon = "30.45 deg"
+alt = "170 m"
+heading = "80 deg"
+[[trajectory.segments]]
+type = "hold"
+duration = "120 s"
+[[trajectory.segments]]
+type = "accelerate"
+speed = "75 m/s"
+duration = "40 s"
+[[trajectory.segments]]
+type = "climb"
+altitude = "3000 m"
+vertical_speed = "8 m/s"
+[[trajectory.segments]]
+type = "turn"
+angle = "120 deg"
+rate = "3 deg/s"
+[[trajectory.segments]]
+type = "accelerate"
+speed = "120 m/s"
+duration = "60 s"
+[[trajectory.segments]]
+type = "cruise"
+duration = "900 s"
+coning = { amplitude = "0.05 deg", frequency = "4 Hz" }
+[[trajectory.segments]]
+type = "roll"
+angle = "30 deg"
+rate = "10 deg/s"
+doublet = true
+[[trajectory.segments]]
+type = "turn"
+angle = "-180 deg"
+radius = "4000 m"
+[[trajectory.segments]]
+type = "cruise"
+duration = "900 s"
+[[trajectory.segments]]
+type = "descend"
+altitude = "1000 m"
+vertical_speed = "6 m/s"
+[[trajectory.segments]]
+type = "turn"
+angle = "90 deg"
+rate = "2 deg/s"
+[[trajectory.segments]]
+type = "cruise"
+duration = "300 s"
+"""
 
 
-def benchmark_synthesis(n: int = 2_000_000, rate: float = 100.0, gravity: str = "somigliana",
-                        repeats: int = 3) -> dict[str, Any]:
-    """Speed and memory of the increments synthesis on a long aircraft profile.
+def _benchmark_tables(scenario: str | Path | None) -> tuple[Mapping[str, Any], float, str]:
+    """``[trajectory]`` table, ``[run]`` rate [Hz] and name of the benchmark scenario."""
+    if scenario is None:
+        data, name = tomllib.loads(BENCHMARK_SCENARIO), "aircraft_flight.toml (built in)"
+    else:
+        name = str(scenario)
+        try:
+            data = tomllib.loads(Path(scenario).read_text(encoding="utf-8"))
+        except (OSError, tomllib.TOMLDecodeError) as exc:
+            raise ConfigError(f"cannot read the scenario: {exc}", file=name) from None
+        if not isinstance(data.get("trajectory"), Mapping):
+            raise ConfigError("no [trajectory] table", file=name, key="trajectory")
+    run = data.get("run") if isinstance(data.get("run"), Mapping) else {}
+    rate = _config.parse_quantity(run.get("rate", "100 Hz"), "Hz", key="run.rate",
+                                  source=name)
+    return data["trajectory"], float(rate), name
 
-    The profile (turns, climbs, descents, accelerations and roll doublets) is
-    built first (its build time and size are reported); then ``n`` samples at
-    ``rate`` are synthesized ``repeats`` times with :meth:`Profile.imu_increments`
-    after a warm-up that compiles the kernels. ``samples_per_s`` is the median,
-    ``best_samples_per_s`` the best (timed without tracing); ``peak_bytes_per_sample``
-    is the peak traced by :mod:`tracemalloc` (numpy buffers are traced) over
-    creating the time array and one synthesis (output frame included), divided by
-    ``n``. The kernel runs on ``threads`` numba threads (see
-    :func:`numba.set_num_threads`).
+
+def benchmark_synthesis(n: int | None = None, rate: float | None = None,
+                        gravity: str = "somigliana", repeats: int = 3, *,
+                        scenario: str | Path | None = None) -> dict[str, Any]:
+    """Speed and memory of the exact IMU synthesis the way a user runs it.
+
+    The path timed is the user's: :meth:`Profile.from_config` on the scenario's
+    ``[trajectory]`` table (the shipped aircraft flight :data:`BENCHMARK_SCENARIO`
+    unless ``scenario`` names a TOML file), :meth:`Profile.sample_times` at the
+    scenario's ``[run]`` rate, then :meth:`Profile.imu_increments` of the whole flight
+    (what ``strapdown simulate`` calls, with :meth:`Profile.trajectory`, timed too).
+
+    Parameters
+    ----------
+    n
+        Minimum number of samples per timed run: each run synthesizes the whole flight
+        ``ceil(n / samples of the flight)`` times (default once).
+    rate
+        Sample rate [Hz] (default: the scenario's ``[run]`` rate).
+    gravity
+        ``"somigliana"`` or ``"j2"``.
+    repeats
+        Timed runs, after a warm-up that compiles the kernels (or loads them from the
+        cache).
+    scenario
+        Scenario TOML file with a ``[trajectory]`` table (and ``[run]`` rate).
+
+    Returns
+    -------
+    dict with ``samples`` (per run), ``flight_samples``, ``flights`` (per run),
+    ``rate_hz``, ``samples_per_s`` (median over the runs, wall clock),
+    ``best_samples_per_s``, ``cpu_samples_per_s`` (samples per second of process
+    CPU time, all threads: what one core does, whatever the load),
+    ``trajectory_samples_per_s`` (median, :meth:`Profile.trajectory` of the flight),
+    ``peak_bytes_per_sample`` (peak traced by :mod:`tracemalloc` over creating the time
+    array and synthesizing the flight, output frame included, per sample),
+    ``profile_build_s`` (warm :meth:`Profile.from_config`), ``profile_duration_s``,
+    ``pieces``, ``cells``, ``model_bytes``, ``threads`` (numba threads of the
+    parallel increments kernel), ``load_average`` (1, 5, 15 min, before and after, from
+    :func:`os.getloadavg`: on a shared machine the wall-clock rates fall with the
+    load) and ``scenario``.
     """
-    n = int(n)
-    if n < 100 or repeats < 1:
-        raise ValueError("n must be >= 100 and repeats >= 1")
+    from numba import get_num_threads
+
+    if repeats < 1 or (n is not None and n < 1):
+        raise ValueError("n must be >= 1 and repeats >= 1")
+    load_before = os.getloadavg()
+    table, scenario_rate, name = _benchmark_tables(scenario)
+    rate = scenario_rate if rate is None else float(rate)
+    source = name if scenario is not None else None
+    prof = Profile.from_config(table, source)           # compiles / loads the kernels
     start = time.perf_counter()
-    prof = _benchmark_profile(n / rate + 1.0)
+    prof = Profile.from_config(table, source)
     build_s = time.perf_counter() - start
-    prof.imu_increments(prof.sample_times(rate)[:2000], gravity)  # compile / load cache
+    t = prof.sample_times(rate)
+    flight = t.size - 1
+    if flight < 1:
+        raise ValueError(f"the flight has no sample interval at {rate:g} Hz")
+    flights = 1 if n is None else max(1, math.ceil(n / flight))
+    prof.imu_increments(t[:2000], gravity)                 # warm-up
+    prof.trajectory(t[:2000])
+    del t
     tracemalloc.start()
-    t = prof.sample_times(rate)[:n + 1]
+    t = prof.sample_times(rate)
     imu = prof.imu_increments(t, gravity)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     del imu
-    times = []
+    wall, cpu, traj = [], [], []
     for _ in range(repeats):
-        start = time.perf_counter()
-        imu = prof.imu_increments(t, gravity)
-        times.append(time.perf_counter() - start)
-        del imu
-    from numba import get_num_threads
+        c0, w0 = time.process_time(), time.perf_counter()
+        for _ in range(flights):
+            imu = prof.imu_increments(t, gravity)
+            del imu
+        wall.append(time.perf_counter() - w0)
+        cpu.append(time.process_time() - c0)
+        w0 = time.perf_counter()
+        truth = prof.trajectory(t)
+        traj.append(time.perf_counter() - w0)
+        del truth
+    samples = flights * flight
     model = prof._model
     model_bytes = sum(a.nbytes for a in (*model.arrays, *model.cells))
-    return {"samples": n, "rate_hz": rate, "repeats": repeats,
-            "samples_per_s": n / float(np.median(times)), "best_samples_per_s": n / min(times),
-            "peak_bytes_per_sample": peak / n, "profile_build_s": build_s,
-            "profile_duration_s": prof.duration, "pieces": prof.n_pieces, "cells": prof.n_cells,
-            "model_bytes": model_bytes, "threads": get_num_threads()}
+    return {"scenario": name, "samples": samples, "flight_samples": flight,
+            "flights": flights, "rate_hz": rate, "repeats": repeats,
+            "samples_per_s": samples / float(np.median(wall)),
+            "best_samples_per_s": samples / min(wall),
+            "cpu_samples_per_s": samples / float(np.median(cpu)),
+            "trajectory_samples_per_s": flight / float(np.median(traj)),
+            "peak_bytes_per_sample": peak / flight, "profile_build_s": build_s,
+            "profile_duration_s": prof.duration, "pieces": prof.n_pieces,
+            "cells": prof.n_cells, "model_bytes": model_bytes, "threads": get_num_threads(),
+            "load_average": {"before": load_before, "after": os.getloadavg()}}
