@@ -100,13 +100,14 @@ BENCHMARKS = ("navigator", "synthesis", "errors", "integration15", "integration2
 
 def run_bench(samples: int = 2_000_000, coning_samples: int = 2, with_pyins: bool = True,
               repeats: int = 3, what: tuple[str, ...] = BENCHMARKS) -> dict[str, Any]:
-    """Benchmark the navigator, the exact IMU synthesis and the IMU error model.
+    """Benchmark the navigator, the exact IMU synthesis, the IMU error model and the filters.
 
     ``navigator``: NED, rotation vector, ``coning_samples``-sample
     coning/sculling, beside pyins (when ``python-ins`` is installed) on the same
     data: its API (increments + integrator) and its kernel alone.
-    ``synthesis``: exact ideal increments of a long aircraft profile
-    (:func:`strapdown.motion.profile.benchmark_synthesis`).
+    ``synthesis``: exact ideal increments of the shipped aircraft flight through
+    ``Profile.imu_increments``, the path users call (repeated to at least
+    ``samples``; :func:`strapdown.motion.profile.benchmark_synthesis`).
     ``errors``: the full STIM300 error model applied to increments
     (:func:`strapdown.imu.benchmark_apply`).
     ``integration15`` / ``integration21``: INS/GNSS integration, 15 states with
