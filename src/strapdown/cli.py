@@ -6,6 +6,8 @@ was expected on bad input.
 """
 from __future__ import annotations
 
+import atexit
+import gc
 import json
 import math
 import sys
@@ -34,6 +36,12 @@ app.add_typer(calibrate_app, name="calibrate")
 
 console = Console()
 err_console = Console(stderr=True)
+
+# At exit the interpreter's final garbage collections walk every object of numpy,
+# pandas, scipy and numba (about 0.7 s of CPU after `strapdown navigate`): frozen, they
+# are skipped -- every object is still released, and atexit runs only when the process
+# ends, so a long-lived process importing this module collects as usual until then.
+atexit.register(gc.freeze)
 
 
 class Attitude(str, Enum):
@@ -211,7 +219,7 @@ def navigate(
     try:
         imu_options = _imu_options(imu_axes, columns, gyro_unit, accel_unit, time_unit,
                                    mounting, imu_tag, topic)
-        nav_table, integ_table = load_navigate_config(config)
+        nav_table, integ_table = load_navigate_config(config, integration=gnss is not None)
         source = None if config is None else str(config)
         if gnss is None:
             aided_only = [name for name, v in (("--filter", filter_kind), ("--states", states),
@@ -401,12 +409,12 @@ def _print_filter_table(res: dict) -> None:
     """The ``bench --what filters`` table: M samples/s per filter, states and GNSS rate."""
     from rich.table import Table
     table = Table(title=f"INS/GNSS filters, IMU {res['imu_rate']:g} Hz, covariance every "
-                        f"{res['dt_cov']:g} s, {res['duration']:g} s of data "
-                        f"[M samples/s, CPU, median of {res['repeats']}]")
+                        f"{res['dt_cov']:g} s, {res['duration']:g} s of data: M samples/s "
+                        f"(CPU, median of {res['repeats']}) by states and GNSS rate")
     keys = sorted({(r["states"], r["gnss_hz"]) for r in res["rows"]})
     table.add_column("filter")
     for ns, fg in keys:
-        table.add_column(f"{ns} st, GNSS {fg:g} Hz", justify="right")
+        table.add_column(f"{ns} st {fg:g} Hz", justify="right")
     for name in dict.fromkeys(r["filter"] for r in res["rows"]):
         cells = [next(x for x in res["rows"] if x["filter"] == name
                       and (x["states"], x["gnss_hz"]) == key)["samples_per_s"] / 1e6
@@ -416,7 +424,7 @@ def _print_filter_table(res: dict) -> None:
     if ratios:
         pyins = {(r["states"], r["gnss_hz"]): r["pyins_samples_per_s"] for r in res["rows"]
                  if "pyins_samples_per_s" in r}
-        table.add_row("pyins feedback", *[f"{pyins[k] / 1e6:.5f}" if k in pyins else "-"
+        table.add_row("pyins", *[f"{pyins[k] / 1e6:.5f}" if k in pyins else "-"
                                           for k in keys])
     console.print(table)
     if ratios:

@@ -245,6 +245,61 @@ def _number(text: str) -> float | None:
         return None
 
 
+#: ``{target unit: {unit as written: factor}}`` of the common declarations converted
+#: without pint (:func:`_quick_quantity`). Each factor is the double pint's own
+#: conversion gives (``Quantity(1.0, unit).to(target)``; checked by the test suite),
+#: and pint converts ``"v unit"`` as ``v * factor``: the result is the same float.
+_QUICK_UNITS: dict[str, dict[str, float]] = {
+    "s": {"s": 1.0, "ms": 0.001, "us": 1e-06, "min": 60.0, "h": 3600.0},
+    "m": {"m": 1.0, "km": 1000.0, "cm": 0.01, "mm": 0.001},
+    "m/s": {"m/s": 1.0, "km/h": 0.2777777777777778},
+    "Hz": {"Hz": 1.0, "kHz": 1000.0},
+    "rad": {"rad": 1.0, "mrad": 0.001, "urad": 1e-06, "deg": 0.017453292519943295,
+            "arcsec": 4.84813681109536e-06},
+    "rad/s": {"rad/s": 1.0, "deg/s": 0.017453292519943295, "deg/h": 4.84813681109536e-06},
+    "m/s**2": {"m/s**2": 1.0, "m/s^2": 1.0, "g": 9.80665, "mg": 0.00980665,
+               "ug": 9.806649999999999e-06},
+    "1/s": {"Hz": 1.0, "1/s": 1.0},
+    "rad/s**0.5": {"deg/sqrt(h)": 0.0002908882086657216, "rad/sqrt(s)": 1.0,
+                   "deg/h/sqrt(Hz)": 4.84813681109536e-06},
+    "m/s**1.5": {"m/s/sqrt(h)": 0.016666666666666666, "ug/sqrt(Hz)": 9.806649999999999e-06,
+                 "mg/sqrt(Hz)": 0.00980665, "ft/s/sqrt(h)": 0.0050799999999999994},
+    "s/rad": {"ppm/(deg/s)": 5.729577951308232e-05},
+    "rad/s/(m/s**2)": {"deg/h/g": 4.94372370900905e-07},
+    "s**2/m": {"ug/g^2": 1.0197162129779283e-07},
+    "": {"ppm": 1e-06, "%": 0.01},
+}
+_QUICK_UNITS["m/s"]["ft/s"] = 0.30479999999999996
+_QUICK_RE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*"
+                       r"([A-Za-z%/*^()0-9.]+)\s*$")
+_DIMENSIONLESS = ("", "1", "dimensionless")
+
+
+def _quick_quantity(value: Any, target_unit: str, bare_unit: str | None = None
+                    ) -> float | None:
+    """``value`` in ``target_unit`` without pint for a plain ``"<number> <unit>"`` of
+    :data:`_QUICK_UNITS` (or a finite bare number for a dimensionless target without
+    ``bare_unit``); None for anything else (then pint parses it, with its messages)."""
+    bare = bare_unit is None and target_unit in _DIMENSIONLESS
+    if isinstance(value, str):
+        if bare:
+            number = _number(value)          # a bare number, as parse_quantity reads it
+            if number is not None:
+                return number if math.isfinite(number) else None
+        table = _QUICK_UNITS.get(target_unit)
+        if table is None:
+            return None
+        m = _QUICK_RE.match(value)
+        if m is None or m.group(2) not in table:
+            return None
+        result = float(m.group(1)) * table[m.group(2)]
+        return result if math.isfinite(result) else None
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and bare:
+        number = float(value)
+        return number if math.isfinite(number) else None
+    return None
+
+
 def parse_quantity(value: Any, target_unit: str, key: str | None = None,
                    source: str | None = None, *, bare_unit: str | None = None) -> float:
     """Convert a quantity with units to a float in ``target_unit``.
@@ -283,6 +338,9 @@ def parse_quantity(value: Any, target_unit: str, key: str | None = None,
     >>> round(parse_quantity("1 deg/h", "rad/s") * 180 / 3.141592653589793 * 3600, 12)
     1.0
     """
+    quick = _quick_quantity(value, target_unit, bare_unit)
+    if quick is not None:
+        return quick
     reg = get_ureg()
     desc, examples = describe_unit(target_unit)
     gravity = "[mass]" not in str(_target(target_unit).dimensionality)

@@ -50,24 +50,29 @@ pyins DataFrames (:mod:`strapdown.io.pyins_frames`)
 Other formats can reuse :func:`read_csv_columns` / :class:`CsvTable` and
 :func:`check_increasing` for the same checks and messages.
 """
-from strapdown.io.axes import AXIS_LETTERS, mat_from_axes, normalize_axes
-from strapdown.io.gnss_csv import read_gnss, write_gnss
-from strapdown.io.kingston import KingstonDrive, read_kingston
-from strapdown.io.odometer_csv import read_odometer
-from strapdown.io.imu_csv import (INCREMENT_COLUMNS, RATE_COLUMNS, ImuData, read_imu,
-                                  write_imu)
-from strapdown.io._csv import CsvTable, check_increasing, read_csv_columns, write_csv_atomic
-from strapdown.io.rtklib_imu import read_rtklib_imu
-from strapdown.io.rtklib_pos import read_rtklib_pos
-from strapdown.io.trajectory_csv import (QUAT_COLUMNS, STATE_COLUMNS, TRAJECTORY_COLUMNS,
-                                         parse_init, parse_init_partial, read_trajectory,
-                                         write_trajectory)
-from strapdown.io.ubx import read_ubx_pvt
-from strapdown.io.ubx_esf import read_ubx_imu
-from strapdown.io.nmea import read_nmea
-from strapdown.io.baro_csv import read_baro
-from strapdown.io.load import ImuOptions, load_gnss, load_imu, load_trajectory
-from strapdown.io.save import write_solution
+# The names below are loaded on first use (PEP 562): importing one reader (e.g.
+# ``strapdown.io.imu_csv``) does not import every other format's reader and its
+# dependencies (scipy, pyarrow, the rotation helpers).
+_LAZY = {
+    "AXIS_LETTERS": "axes", "mat_from_axes": "axes", "normalize_axes": "axes",
+    "read_gnss": "gnss_csv", "write_gnss": "gnss_csv",
+    "KingstonDrive": "kingston", "read_kingston": "kingston",
+    "read_odometer": "odometer_csv",
+    "INCREMENT_COLUMNS": "imu_csv", "RATE_COLUMNS": "imu_csv", "ImuData": "imu_csv",
+    "read_imu": "imu_csv", "write_imu": "imu_csv",
+    "CsvTable": "_csv", "check_increasing": "_csv", "read_csv_columns": "_csv",
+    "write_csv_atomic": "_csv",
+    "read_rtklib_imu": "rtklib_imu", "read_rtklib_pos": "rtklib_pos",
+    "QUAT_COLUMNS": "trajectory_csv", "STATE_COLUMNS": "trajectory_csv",
+    "TRAJECTORY_COLUMNS": "trajectory_csv", "parse_init": "trajectory_csv",
+    "parse_init_partial": "trajectory_csv", "read_trajectory": "trajectory_csv",
+    "write_trajectory": "trajectory_csv",
+    "read_ubx_pvt": "ubx", "read_ubx_imu": "ubx_esf", "read_nmea": "nmea",
+    "read_baro": "baro_csv",
+    "ImuOptions": "load", "load_gnss": "load", "load_imu": "load",
+    "load_trajectory": "load",
+    "write_solution": "save",
+}
 
 __all__ = [
     "AXIS_LETTERS", "mat_from_axes", "normalize_axes",
@@ -79,3 +84,23 @@ __all__ = [
     "read_ubx_pvt", "read_ubx_imu", "read_nmea", "read_baro", "ImuOptions", "load_imu",
     "load_gnss", "load_trajectory", "write_solution",
 ]
+
+
+def __getattr__(name: str):
+    import importlib
+    import importlib.util
+    module = _LAZY.get(name)
+    if module is None:
+        # a submodule used as an attribute (``strapdown.io.rtklib_pos``): the eager
+        # package imported them all
+        if not name.startswith("__") and \
+                importlib.util.find_spec(f"{__name__}.{name}") is not None:
+            return importlib.import_module(f"{__name__}.{name}")
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

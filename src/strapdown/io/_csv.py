@@ -2,10 +2,18 @@
 
 :func:`read_csv_columns` and :class:`CsvTable` read a header-row CSV with ``#``
 comment lines, validating every cell; :func:`check_increasing` checks time
-stamps; :func:`write_csv_atomic` writes through a temporary file and
-:func:`os.replace`. Every error about the file content is an
+stamps; :func:`write_csv_atomic` / :func:`write_columns_atomic` write through a
+temporary file and :func:`os.replace`. Every error about the file content is an
 :class:`~strapdown.errors.InputError` naming the file, the 1-based line number
 *in the file* (header and comment lines counted) and the column.
+
+Speed: a simple file (one row per line, numbers in the first column) is parsed in
+one pass of the pandas C parser over the bytes after the header, without copying
+them and without indexing the lines (:class:`CsvTable`); any other file, and any
+file with a bad cell, is indexed line by line, which gives the messages. Numeric
+columns in ``%.17g`` are written by the compiled renderer of
+:mod:`strapdown.io._csv_fast` (the bytes of Python's ``"%.17g" % x``); the
+rest row by row in Python. Neither needs pyarrow.
 """
 from __future__ import annotations
 
@@ -16,6 +24,7 @@ import itertools
 import math
 import os
 import secrets
+import warnings
 from collections.abc import Iterable, Sequence
 from contextlib import contextmanager, suppress
 from pathlib import Path
@@ -27,11 +36,13 @@ from strapdown.errors import InputError
 from strapdown.io.files import read_bytes
 
 __all__ = ["CsvTable", "read_csv_columns", "check_increasing", "write_csv_atomic",
-           "atomic_text", "suggest_name", "read_scalar_series"]
+           "write_columns_atomic", "atomic_text", "atomic_binary", "suggest_name",
+           "read_scalar_series"]
 
 _BOM = b"\xef\xbb\xbf"
 _SPECIAL_FIRST = np.array([ord("#"), ord(" "), ord("\t"), ord("\r"), ord("\n"), ord("\f"),
                            ord("\v")], dtype=np.uint8)
+_SPECIAL_SET = frozenset(_SPECIAL_FIRST.tolist())
 _NA_TOKENS = {"nan", "-nan", "+nan", "na", "n/a", "#n/a", "null", "none", "<na>", "-1.#ind",
               "1.#ind", "-1.#qnan", "1.#qnan", "#na", "-na", "n/a n/a", "#n/a n/a", "nat"}
 _ALIASES = {"t": ("time", "time_s", "times", "timestamp", "sec", "secs", "seconds", "t_s",
@@ -64,6 +75,15 @@ class CsvTable:
     check the header before the data. Data rows are indexed ``0 .. n_rows-1``;
     :meth:`line` gives the 1-based line number in the file of a data row.
 
+    :meth:`open` locates only the header. The data are first parsed in one pass of
+    the pandas C parser over the bytes after the header (no copy); that parse is
+    accepted when it proves the layout simple -- one row per line, the first column
+    a number on every row (so no comment or blank line among the data), the last
+    column present on every row and no row longer than the header (so every row has
+    the header's number of fields). Any other file, and any file with a bad cell, is
+    indexed line by line (the positions of every line, comment and blank lines
+    skipped) and read again, which gives the messages naming the line and column.
+
     Attributes
     ----------
     path : str
@@ -76,18 +96,21 @@ class CsvTable:
         1-based line number of each data row.
     """
 
-    def __init__(self, path: str, buf: bytes, starts: np.ndarray, ends: np.ndarray,
-                 header_index: int, data_index: np.ndarray, names: list[str],
-                 quoted: bool) -> None:
+    def __init__(self, path: str, buf: bytes, header_index: int, names: list[str],
+                 quoted: bool, data_start: int, first_data: int,
+                 comments: list[str]) -> None:
         self.path = path
         self._buf = buf
-        self._starts = starts
-        self._ends = ends
         self.header_line = int(header_index) + 1
-        self._data_index = data_index
-        self.lines = data_index + 1
         self.names = names
         self._quoted = quoted
+        self._data_start = data_start        # byte offset of the line after the header
+        self._first_data = first_data        # its 0-based line index
+        self._comments = comments            # '#' lines before the header (stripped)
+        self._scanned: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._fast: bool | None = None       # the one-pass parse: not tried / ok / not
+        self._frame: pd.DataFrame | None = None
+        self._fast_rows = 0
         self._fields_checked = False
 
     # ------------------------------------------------------------------ scanning
@@ -136,6 +159,63 @@ class CsvTable:
         elif fmt in BINARY_FORMATS:
             raise InputError(f"{describe_binary(fmt)}, not CSV text; expected a CSV file "
                              "here", file=name)
+        # the first line that is neither blank nor a comment (the rest waits: _scan)
+        pos = len(_BOM) if buf.startswith(_BOM) else 0
+        size = len(buf)
+        index = 0
+        comments: list[str] = []
+        found = None
+        while pos < size:
+            end = buf.find(b"\n", pos)
+            if end < 0:
+                end = size
+            if pos == end or buf[pos] in _SPECIAL_SET:
+                text = buf[pos:end].strip()
+                if not text or text.startswith(b"#"):
+                    if text:
+                        comments.append(buf[pos:end].decode("utf-8", "replace").strip())
+                    pos, index = end + 1, index + 1
+                    continue
+            found = (pos, end)
+            break
+        hint = f" such as '{example_header}'" if example_header else ""
+        if found is None:
+            raise InputError(f"empty file: no header row; expected a header row{hint} "
+                             "followed by data rows", file=name)
+        quoted = b'"' in buf
+        if names is not None:
+            return cls(name, buf, -1, [str(n) for n in names], quoted, found[0], index,
+                       comments)
+        header_index = index
+        header = buf[found[0]:found[1]].decode("utf-8", errors="replace").strip()
+        if quoted:
+            header_names = next(csv.reader([header]))
+        else:
+            header_names = header.split(",")
+        header_names = [n.strip().strip('"').strip() for n in header_names]
+        if all(_is_number(n) for n in header_names if n):
+            raise InputError(f"missing header row: the first non-comment line looks like data "
+                             f"('{_shorten(header)}'); expected column names{hint} (or "
+                             "declare the fields of a file without header with --columns "
+                             "a,b,c)", file=name, row=header_index + 1)
+        if rename:
+            for old in rename:
+                if old not in header_names:
+                    guess = suggest_name(old, header_names)
+                    hint2 = f" (did you mean '{guess}'?)" if guess else ""
+                    raise InputError(f"--columns names '{old}', which is not in the header"
+                                     f"{hint2}; found columns: {_listing(header_names)}",
+                                     file=name, row=header_index + 1, column=old)
+            header_names = [rename.get(n, n) for n in header_names]
+        return cls(name, buf, header_index, header_names, quoted, min(found[1] + 1, size),
+                   header_index + 1, comments)
+
+    def _scan(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(starts, ends, data_index)``: byte range of every line of the file and the
+        line index of every data row (comment and blank lines skipped)."""
+        if self._scanned is not None:
+            return self._scanned
+        buf = self._buf
         off0 = len(_BOM) if buf.startswith(_BOM) else 0
         arr = np.frombuffer(buf, dtype=np.uint8)
         nl = np.flatnonzero(arr == 10)
@@ -156,46 +236,87 @@ class CsvTable:
             if not text or text.startswith(b"#"):
                 keep[i] = False
         kept = np.flatnonzero(keep)
-        hint = f" such as '{example_header}'" if example_header else ""
-        if kept.size == 0:
-            raise InputError(f"empty file: no header row; expected a header row{hint} "
-                             "followed by data rows", file=name)
-        quoted = b'"' in buf
-        if names is not None:
-            return cls(name, buf, starts, ends, -1, kept, [str(n) for n in names], quoted)
-        header_index = int(kept[0])
-        header_bytes = buf[starts[header_index]:ends[header_index]]
-        header = header_bytes.decode("utf-8", errors="replace").strip()
-        if quoted:
-            header_names = next(csv.reader([header]))
-        else:
-            header_names = header.split(",")
-        header_names = [n.strip().strip('"').strip() for n in header_names]
-        if all(_is_number(n) for n in header_names if n):
-            raise InputError(f"missing header row: the first non-comment line looks like data "
-                             f"('{_shorten(header)}'); expected column names{hint} (or "
-                             "declare the fields of a file without header with --columns "
-                             "a,b,c)", file=name, row=header_index + 1)
-        if rename:
-            for old in rename:
-                if old not in header_names:
-                    guess = suggest_name(old, header_names)
-                    hint2 = f" (did you mean '{guess}'?)" if guess else ""
-                    raise InputError(f"--columns names '{old}', which is not in the header"
-                                     f"{hint2}; found columns: {_listing(header_names)}",
-                                     file=name, row=header_index + 1, column=old)
-            header_names = [rename.get(n, n) for n in header_names]
-        return cls(name, buf, starts, ends, header_index, kept[1:], header_names, quoted)
+        data_index = kept if self.header_line == 0 else kept[1:]
+        self._scanned = (starts, ends, data_index)
+        return self._scanned
+
+    @property
+    def _starts(self) -> np.ndarray:
+        return self._scan()[0]
+
+    @property
+    def _ends(self) -> np.ndarray:
+        return self._scan()[1]
+
+    @property
+    def _data_index(self) -> np.ndarray:
+        if self._fast_ok():
+            return np.arange(self._first_data, self._first_data + self._fast_rows,
+                             dtype=np.int64)
+        return self._scan()[2]
+
+    @property
+    def lines(self) -> np.ndarray:
+        """1-based line number in the file of each data row."""
+        return self._data_index + 1
+
+    def _fast_ok(self) -> bool:
+        """Parse the data in one pass and check that the layout is simple (class
+        notes); the result is kept for :meth:`read`."""
+        if self._fast is None:
+            self._fast = self._try_fast()
+        return self._fast
+
+    def _try_fast(self) -> bool:
+        if self._quoted:
+            return False
+        buf, start = self._buf, self._data_start
+        n_lines = _count_newlines(buf, start) + (1 if len(buf) > start and
+                                                 not buf.endswith(b"\n") else 0)
+        if n_lines == 0:
+            self._fast_rows = 0
+            return True
+        fh = io.BytesIO(buf)                # shares the bytes: no copy
+        fh.seek(start)
+        try:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", pd.errors.DtypeWarning)
+                # low_memory: tokenised in chunks (a fraction of the memory)
+                frame = pd.read_csv(fh, header=None, names=list(range(len(self.names))),
+                                    index_col=False, skip_blank_lines=False, engine="c",
+                                    low_memory=True)
+        except Exception:                   # anything odd: the line-by-line reading
+            return False
+        if any(issubclass(w.category, pd.errors.DtypeWarning) for w in caught):
+            return False                    # types differ between chunks: read whole
+        if len(frame) != n_lines or frame.shape[1] != len(self.names):
+            return False
+        first, last = frame.iloc[:, 0], frame.iloc[:, -1]
+        if first.dtype.kind not in "fiu" or first.dtype.kind == "f" and \
+                bool(np.isnan(first.to_numpy()).any()):
+            return False                    # a comment or blank line, or a bad t
+        if bool(last.isna().any()):
+            return False                    # a short row (or an empty last cell)
+        self._frame = frame
+        self._fast_rows = len(frame)
+        self._fields_checked = True         # n_lines rows of exactly len(names) fields
+        return True
 
     # ------------------------------------------------------------------ access
     @property
     def n_rows(self) -> int:
         """Number of data rows."""
-        return int(self._data_index.size)
+        if self._fast_ok():
+            return self._fast_rows
+        return int(self._scan()[2].size)
 
     def line(self, row: int) -> int:
         """1-based line number in the file of data row ``row``."""
-        return int(self.lines[row])
+        if self._fast_ok():
+            if not -self._fast_rows <= row < self._fast_rows:
+                raise IndexError(f"row {row} out of range")
+            return self._first_data + (row % self._fast_rows) + 1
+        return int(self._scan()[2][row]) + 1
 
     def text(self, row: int) -> str:
         """Raw text of data row ``row`` (without the line ending)."""
@@ -230,14 +351,7 @@ class CsvTable:
 
     def leading_comments(self) -> list[str]:
         """The ``#`` comment lines before the header (or the first data line)."""
-        first = self.header_line - 1 if self.header_line else int(self._data_index[0]) \
-            if self._data_index.size else len(self._starts)
-        out = []
-        for i in range(first):
-            text = self._buf[self._starts[i]:self._ends[i]].decode("utf-8", "replace").strip()
-            if text.startswith("#"):
-                out.append(text)
-        return out
+        return list(self._comments)
 
     def lines_span(self) -> str:
         """'lines a-b' covering the data rows, for whole-file messages."""
@@ -371,9 +485,14 @@ class CsvTable:
             or infinity.
         """
         self.require(list(numeric) + list(other))
-        self.check_fields()
         cols = list(dict.fromkeys(list(numeric) + list(other)))
         pos = [self.names.index(c) for c in cols]
+        if self._fast_ok():
+            got = self._read_fast(cols, pos, numeric, finite)
+            if got is not None:
+                return got
+            self._fast, self._frame = False, None    # a bad cell: find it line by line
+        self.check_fields()
         if self.n_rows == 0:
             return {c: np.empty(0, dtype=np.float64) for c in cols}
         try:
@@ -413,6 +532,36 @@ class CsvTable:
             r, _, c = worst
             raise self.error(_cell_problem(self.cell(r, c)), row=r, column=c)
         return out
+
+
+    def _read_fast(self, cols: list[str], pos: list[int], numeric: Sequence[str],
+                   finite: bool) -> dict[str, np.ndarray] | None:
+        """The columns from the one-pass parse, or None if a numeric column holds
+        anything but numbers (finite ones if ``finite``): then the caller reads again
+        for the message."""
+        if self._frame is None:                      # no data rows
+            return {c: np.empty(0, dtype=np.float64) for c in cols}
+        out: dict[str, np.ndarray] = {}
+        for c, p in zip(cols, pos):
+            s = self._frame.iloc[:, p]
+            if c not in numeric:
+                out[c] = s.to_numpy()
+                continue
+            if s.dtype.kind not in "fiu":
+                return None
+            values = np.ascontiguousarray(s.to_numpy(dtype=np.float64))
+            if finite and not np.isfinite(values).all():
+                return None
+            out[c] = values
+        return out
+
+
+def _count_newlines(buf: bytes, start: int) -> int:
+    """Number of ``\\n`` in ``buf[start:]`` (numpy, in blocks: no large temporary)."""
+    arr = np.frombuffer(buf, dtype=np.uint8)
+    step = 1 << 22
+    return sum(int(np.count_nonzero(arr[i:i + step] == 10))
+               for i in range(start, arr.size, step))
 
 
 def _parquet_as_csv(name: str, buf: bytes) -> bytes:
@@ -586,13 +735,7 @@ def _column_format(values: np.ndarray, float_format: str | None) -> tuple[str, l
 
 
 @contextmanager
-def atomic_text(path: str | os.PathLike, encoding: str = "utf-8"):
-    """Open a text file for writing that appears under ``path`` only when complete.
-
-    The data go to a temporary file in the same folder, flushed and synced, then
-    :func:`os.replace` moves it over ``path`` and the folder is synced (the rename
-    is durable); on any error the temporary file is removed and nothing is left. A missing folder is an :class:`InputError` naming the file.
-    """
+def _atomic_open(path: str | os.PathLike, mode: str, **kwargs):
     name = os.fspath(path)
     target = Path(name)
     directory = target.parent if str(target.parent) else Path(".")
@@ -600,7 +743,7 @@ def atomic_text(path: str | os.PathLike, encoding: str = "utf-8"):
         raise InputError(f"cannot write: directory '{directory}' does not exist", file=name)
     tmp = directory / f".{target.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp"
     try:
-        with open(tmp, "x", encoding=encoding, newline="\n") as fh:
+        with open(tmp, mode, **kwargs) as fh:
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
@@ -615,6 +758,23 @@ def atomic_text(path: str | os.PathLike, encoding: str = "utf-8"):
             os.fsync(dfd)
         finally:
             os.close(dfd)
+
+
+def atomic_text(path: str | os.PathLike, encoding: str = "utf-8"):
+    """Open a text file for writing that appears under ``path`` only when complete.
+
+    The data go to a temporary file in the same folder, flushed and synced, then
+    :func:`os.replace` moves it over ``path`` and the folder is synced (the rename
+    is durable); on any error the temporary file is removed and nothing is left. A
+    missing folder is an :class:`InputError` naming the file. (A context manager.)
+    """
+    return _atomic_open(path, "x", encoding=encoding, newline="\n")
+
+
+def atomic_binary(path: str | os.PathLike):
+    """:func:`atomic_text` for bytes: a binary file object that appears under ``path``
+    only when the block completes (temporary file, fsync, :func:`os.replace`)."""
+    return _atomic_open(path, "xb")
 
 
 def write_csv_atomic(df: pd.DataFrame, path: str | os.PathLike,
@@ -642,26 +802,76 @@ def write_csv_atomic(df: pd.DataFrame, path: str | os.PathLike,
 
     Notes
     -----
-    Formatting is done row-wise with one printf template (about 3x faster
-    than :meth:`pandas.DataFrame.to_csv` with a float format); NaN is written
-    as ``nan``.
+    NaN is written as ``nan``. See :func:`write_columns_atomic` for how the text
+    is made (a compiled kernel for numeric columns in ``%.17g``).
     """
     names = [str(c) for c in df.columns]
-    codes, columns = [], []
-    for c in df.columns:
-        code, values = _column_format(np.asarray(df[c].to_numpy()), float_format)
-        codes.append(code)
-        columns.append(values)
-    template = ",".join(codes) + "\n"
-    with atomic_text(path) as fh:
+    columns = [np.asarray(df.iloc[:, j].to_numpy()) for j in range(df.shape[1])]
+    write_columns_atomic(names, columns, path, float_format, comments=comments)
+
+
+#: Fewer rows than this are formatted in Python (the same text; no kernel to load).
+FAST_MIN_ROWS = 2_000
+
+
+def _kernel_columns(columns: Sequence[np.ndarray], float_format: str | None) -> bool:
+    """Whether the compiled ``%.17g`` renderer (:mod:`strapdown.io._csv_fast`) can
+    write these columns: every column float, int64-range integer or bool."""
+    if float_format != "%.17g":
+        return False
+    for c in columns:
+        if c.ndim != 1 or c.dtype.kind not in "fiub" or c.dtype.kind == "f" and \
+                c.dtype.itemsize > 8:
+            return False
+        if c.dtype.kind == "u" and c.dtype.itemsize == 8 and c.size and \
+                int(c.max()) > np.iinfo(np.int64).max:
+            return False
+    return True
+
+
+def write_columns_atomic(names: Sequence[str], columns: Sequence[np.ndarray],
+                         path: str | os.PathLike, float_format: str | None = "%.17g", *,
+                         comments: Sequence[str] = (), fast: bool | None = None) -> None:
+    """:func:`write_csv_atomic` from column arrays (no DataFrame needed).
+
+    ``names`` and ``columns`` (1-D arrays of equal length) in file order. Numeric
+    columns written with ``%.17g`` (float, integer, bool: our trajectory, IMU and GNSS
+    files) go through the compiled renderer :func:`strapdown.io._csv_fast.render_columns`
+    -- the same bytes as the per-row Python formatting (``"%.17g" % x``, ``"%d"``,
+    ``True``/``False``), about ten times faster; any other column (text, objects,
+    another ``float_format``) is formatted in Python row by row. ``fast``: force
+    (True, if the columns allow it) or refuse (False) the renderer; default: for
+    :data:`FAST_MIN_ROWS` rows or more.
+    """
+    columns = [np.asarray(c) for c in columns]
+    if len(names) != len(columns):
+        raise ValueError(f"{len(names)} names for {len(columns)} columns")
+    n = len(columns[0]) if columns else 0
+    if any(len(c) != n for c in columns):
+        raise ValueError("columns of different lengths")
+    use_kernel = _kernel_columns(columns, float_format) and n > 0 and (
+        n >= FAST_MIN_ROWS if fast is None else fast)
+    with atomic_binary(path) as fh:
+        head = []
         for line in comments:
             for part in str(line).splitlines() or [""]:
-                fh.write(f"# {part}\n" if part else "#\n")
-        fh.write(",".join(_csv_quote(n) for n in names) + "\n")
-        n = len(df)
+                head.append(f"# {part}\n" if part else "#\n")
+        head.append(",".join(_csv_quote(str(n_)) for n_ in names) + "\n")
+        fh.write("".join(head).encode("utf-8"))
+        if use_kernel:
+            from strapdown.io._csv_fast import render_columns
+            for chunk in render_columns(columns):
+                fh.write(chunk)
+            return
+        codes, values = [], []
+        for c in columns:
+            code, vals = _column_format(c, float_format)
+            codes.append(code)
+            values.append(vals)
+        template = ",".join(codes) + "\n"
         step = 65_536
-        rows = zip(*columns) if columns else iter(())
+        rows = zip(*values) if values else iter(())
         for _ in range(0, n, step):
             chunk = [template % r for r in itertools.islice(rows, step)]
-            fh.write("".join(chunk))
+            fh.write("".join(chunk).encode("utf-8"))
             del chunk

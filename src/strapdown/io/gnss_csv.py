@@ -45,7 +45,7 @@ import pandas as pd
 from strapdown.errors import InputError
 from strapdown.io.timescale import time_scale_comment, time_scale_from_comments
 from strapdown.io._csv import (CsvTable, _check_min_rows, _fmt, check_increasing,
-                               write_csv_atomic)
+                               write_columns_atomic)
 
 __all__ = ["POSITION_COLUMNS", "SIGMA_COLUMNS", "VELOCITY_COLUMNS", "SIGMA_VELOCITY_COLUMNS",
            "GNSS_COLUMNS", "StaleEpochWarning", "read_gnss", "write_gnss", "find_stale"]
@@ -222,12 +222,13 @@ def write_gnss(df: pd.DataFrame, path: str | os.PathLike, *,
                 raise InputError(f"cannot write GNSS fixes: column '{c}' missing from the "
                                  f"group {', '.join(group)} (all or none)", file=name, column=c)
     t = df["t"].to_numpy() if "t" in df.columns else df.index.to_numpy()
-    out = pd.DataFrame({"t": np.asarray(t, dtype=np.float64)})
     standard = [c for c in GNSS_COLUMNS[1:] if c in cols]
-    for c in standard:
-        out[c] = np.asarray(df[c].to_numpy(), dtype=np.float64)
+    names = ["t", *standard]
+    columns = [np.asarray(t, dtype=np.float64)]
+    columns += [np.asarray(df[c].to_numpy(), dtype=np.float64) for c in standard]
     for c in df.columns:
         if str(c) not in standard and str(c) != "t":
-            out[str(c)] = df[c].to_numpy()
+            names.append(str(c))
+            columns.append(df[c].to_numpy())
     comments = [*time_scale_comment(df.attrs), *comments]
-    write_csv_atomic(out, name, "%.17g", comments=comments)
+    write_columns_atomic(names, columns, name, "%.17g", comments=comments)

@@ -41,7 +41,7 @@ from strapdown.errors import InputError
 from strapdown.io.timescale import time_scale_comment, time_scale_from_comments
 
 from strapdown.io._csv import (CsvTable, _check_min_rows, _fmt, _shorten, check_increasing,
-                               write_csv_atomic)
+                               write_columns_atomic)
 
 __all__ = ["TRAJECTORY_COLUMNS", "STATE_COLUMNS", "QUAT_COLUMNS", "INIT_FIELDS",
            "write_trajectory", "read_trajectory", "parse_init", "parse_init_partial"]
@@ -89,13 +89,13 @@ def write_trajectory(df: pd.DataFrame, path: str | os.PathLike, *,
         raise InputError(f"cannot write trajectory: missing column '{missing[0]}'; a trajectory "
                          f"needs {', '.join(TRAJECTORY_COLUMNS)}", file=name, column=missing[0])
     extra = [c for c in df.columns if c not in TRAJECTORY_COLUMNS]
-    out = pd.DataFrame({"t": _time_column(df)})
-    for c in STATE_COLUMNS + QUAT_COLUMNS:
-        out[c] = np.asarray(df[c].to_numpy(), dtype=np.float64)
-    for c in extra:
-        out[str(c)] = df[c].to_numpy()
+    names = ["t", *STATE_COLUMNS, *QUAT_COLUMNS, *(str(c) for c in extra)]
+    columns = [_time_column(df)]
+    columns += [np.asarray(df[c].to_numpy(), dtype=np.float64)
+                for c in STATE_COLUMNS + QUAT_COLUMNS]
+    columns += [df[c].to_numpy() for c in extra]
     comments = [*time_scale_comment(df.attrs), *comments]
-    write_csv_atomic(out, name, "%.17g", comments=comments)
+    write_columns_atomic(names, columns, name, "%.17g", comments=comments)
 
 
 def read_trajectory(path: str | os.PathLike, *, extra: bool = True) -> pd.DataFrame:

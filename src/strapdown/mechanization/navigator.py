@@ -31,6 +31,7 @@ from .coning import coning_coefficients
 from .integrators import get_method, rate_poly_matrix_increments, rate_poly_matrix_rates
 
 __all__ = ["NavigatorConfig", "Navigator", "navigate", "resample_reference",
+           "trajectory_frame", "trajectory_with_initial", "prepend_initial", "initial_row",
            "TRAJECTORY_COLUMNS", "PVA_COLUMNS"]
 
 PVA_COLUMNS = ["lat", "lon", "alt", "VN", "VE", "VD", "roll", "pitch", "heading"]
@@ -521,26 +522,59 @@ def _pva_array(pva) -> np.ndarray:
 
 
 def _imu_arrays(imu: pd.DataFrame, kind: str):
+    """``(t, gyro, accel)`` of an IMU frame: one copy of each into contiguous arrays."""
     cols = (["dtheta_x", "dtheta_y", "dtheta_z", "dv_x", "dv_y", "dv_z"] if kind == "increments"
             else ["gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"])
     missing = [c for c in cols if c not in imu.columns]
     if missing:
         raise ValueError(f"IMU frame misses columns {', '.join(missing)} for {kind} input")
     t = imu["t"].to_numpy(float) if "t" in imu.columns else imu.index.to_numpy(float)
-    x = imu[cols].to_numpy(float)
-    return t, x[:, :3], x[:, 3:]
+    x = np.empty((2, len(imu), 3))
+    for j, c in enumerate(cols):
+        x[j // 3, :, j % 3] = imu[c].to_numpy(float)
+    return t, x[0], x[1]
+
+
+#: Raw kernel column (``process_arrays`` rows) of each column of TRAJECTORY_COLUMNS,
+#: and the frame columns that are angles converted to degrees.
+_FRAME_SOURCE = np.array([1, 2, 3, 4, 5, 6, 11, 12, 13, 7, 8, 9, 10])
+_FRAME_DEGREES = (0, 1, 6, 7, 8)
+_BLOCK_ROWS = 4096            # rows transposed at a time (cache-sized)
+
+
+def _frame_from_block(block: np.ndarray, t: np.ndarray) -> pd.DataFrame:
+    """The trajectory DataFrame over ``block`` (13, n) without a copy: one float block,
+    every column contiguous."""
+    return pd.DataFrame(block.T, columns=TRAJECTORY_COLUMNS, index=pd.Index(t, name="t"),
+                        copy=False)
+
+
+def _fill_block(block: np.ndarray, out: np.ndarray) -> None:
+    """``block[:, :]`` (13, m) = the raw rows ``out`` (m, 14) in frame columns and units."""
+    for lo in range(0, len(out), _BLOCK_ROWS):       # transposed in cache-sized pieces
+        block[:, lo:lo + _BLOCK_ROWS] = out[lo:lo + _BLOCK_ROWS].T[_FRAME_SOURCE]
+    for i in _FRAME_DEGREES:
+        np.degrees(block[i], out=block[i])
+    h = block[8]
+    np.mod(h, 360.0, out=h)
+    h[h >= 360.0] = 0.0                  # -1e-15 % 360 rounds to 360.0 itself
+
+
+def _raw_rows(out) -> np.ndarray:
+    """Navigator rows as a float 2-D array (a flat empty array: no rows)."""
+    out = np.asarray(out, dtype=float)
+    return out if out.ndim == 2 else out.reshape(-1, _OUT_COLS)
 
 
 def trajectory_frame(out: np.ndarray) -> pd.DataFrame:
-    """Raw navigator rows to a trajectory DataFrame (degrees, heading in [0, 360))."""
-    df = pd.DataFrame({
-        "lat": np.degrees(out[:, 1]), "lon": np.degrees(out[:, 2]), "alt": out[:, 3],
-        "VN": out[:, 4], "VE": out[:, 5], "VD": out[:, 6],
-        "roll": np.degrees(out[:, 11]), "pitch": np.degrees(out[:, 12]),
-        "heading": _heading_360(np.degrees(out[:, 13])),
-        "q_w": out[:, 7], "q_x": out[:, 8], "q_y": out[:, 9], "q_z": out[:, 10]},
-        index=pd.Index(out[:, 0], name="t"))
-    return df
+    """Raw navigator rows to a trajectory DataFrame (degrees, heading in [0, 360)).
+
+    The frame is built over one (13, n) array (no consolidation copy; each column
+    contiguous)."""
+    out = _raw_rows(out)
+    block = np.empty((len(TRAJECTORY_COLUMNS), len(out)))
+    _fill_block(block, out)
+    return _frame_from_block(block, out[:, 0].copy())
 
 
 def _heading_360(h: np.ndarray) -> np.ndarray:
@@ -558,21 +592,62 @@ def navigate(imu: pd.DataFrame, pva: ArrayLike | dict, config: NavigatorConfig |
     initial time (and state ``pva``); it is included in the output. ``h_ext``
     and ``v_ext`` are the external height and horizontal velocity of the
     damped channels (see :meth:`Navigator.process`).
+
+    The frame is built over one array holding the initial row and the
+    navigator's rows (no concatenation or consolidation copies).
     """
     if kind is None:
         kind = "increments" if "dtheta_x" in imu.columns else "rates"
     nav = Navigator(pva, config, kind)
-    traj = nav.process(imu, h_ext=h_ext, v_ext=v_ext)
+    t, g, a = _imu_arrays(imu, kind)
+    if isinstance(v_ext, pd.DataFrame):
+        t_ref = (v_ext["t"].to_numpy(float) if "t" in v_ext.columns
+                 else v_ext.index.to_numpy(float))
+        v_ext = resample_reference(t, t_ref, v_ext[["VN", "VE"]].to_numpy(float))
+    rows = nav.process_arrays(t, g, a, h_ext, v_ext)
     t0 = imu["t"].iloc[0] if "t" in imu.columns else imu.index[0]
-    first = initial_row(pva, t0)
-    return pd.concat([first, traj])
+    return trajectory_with_initial(pva, t0, rows)
+
+
+def trajectory_with_initial(pva, t0: float, rows: np.ndarray) -> pd.DataFrame:
+    """``pd.concat([initial_row(pva, t0), trajectory_frame(rows)])`` built in one array."""
+    rows = _raw_rows(rows)
+    block = np.empty((len(TRAJECTORY_COLUMNS), len(rows) + 1))
+    block[:, 0] = _initial_values(pva)
+    _fill_block(block[:, 1:], rows)
+    t = np.empty(len(rows) + 1)
+    t[0] = float(t0)
+    t[1:] = rows[:, 0]
+    return _frame_from_block(block, t)
+
+
+def prepend_initial(pva, t0: float, traj: pd.DataFrame) -> pd.DataFrame:
+    """``pd.concat([initial_row(pva, t0), traj])`` for a trajectory frame ``traj`` with
+    the columns of :data:`TRAJECTORY_COLUMNS`, built in one array."""
+    if list(traj.columns) != TRAJECTORY_COLUMNS or traj.index.name != "t" or \
+            any(d != np.float64 for d in traj.dtypes):
+        return pd.concat([initial_row(pva, t0), traj])
+    block = np.empty((len(TRAJECTORY_COLUMNS), len(traj) + 1))
+    block[:, 0] = _initial_values(pva)
+    for i, c in enumerate(TRAJECTORY_COLUMNS):
+        block[i, 1:] = traj[c].to_numpy()
+    t = np.empty(len(traj) + 1)
+    t[0] = float(t0)
+    t[1:] = traj.index.to_numpy(float)
+    return _frame_from_block(block, t)
+
+
+def _initial_values(pva) -> np.ndarray:
+    """The initial state in the order of TRAJECTORY_COLUMNS (degrees, q_nb)."""
+    arr = _pva_array(pva)
+    q = rot.quat_from_rph(*np.radians(arr[6:9]))
+    values = np.empty(len(TRAJECTORY_COLUMNS))
+    values[:9] = arr
+    values[8] = float(_heading_360(np.array(arr[8])))
+    values[9:] = q
+    return values
 
 
 def initial_row(pva, t0: float) -> pd.DataFrame:
     """The initial state as a one-row trajectory frame."""
-    arr = _pva_array(pva)
-    q = rot.quat_from_rph(*np.radians(arr[6:9]))
-    row = dict(zip(PVA_COLUMNS, arr))
-    row["heading"] = float(_heading_360(np.array(row["heading"])))
-    row.update(q_w=q[0], q_x=q[1], q_y=q[2], q_z=q[3])
-    return pd.DataFrame(row, index=pd.Index([float(t0)], name="t"))[TRAJECTORY_COLUMNS]
+    return _frame_from_block(_initial_values(pva)[:, None].copy(), np.array([float(t0)]))

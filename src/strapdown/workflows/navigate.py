@@ -15,31 +15,30 @@ import warnings
 from collections.abc import Mapping
 from dataclasses import asdict, fields, is_dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
 
-from ..analysis.metrics import interpolate_trajectory, trajectory_errors
 from ..config import ConfigError, Spec, load_config, validate
 from ..errors import AlgorithmError, InputError
-from ..estimation.health import HealthConfig
-from ..estimation.integration import (FILTERS, IntegrationConfig, IntegrationHealthWarning,
-                                     integrate)
-from ..estimation.zupt import detect_standstill, standstill_epochs
 from ..io._csv import write_csv_atomic
-from ..io.baro_csv import read_baro
 from ..io.detect import sniff
 from ..io.gnss_csv import (SIGMA_COLUMNS, SIGMA_VELOCITY_COLUMNS, VELOCITY_COLUMNS,
                            StaleEpochWarning)
 from ..io.load import ImuOptions, load_gnss, load_imu, load_trajectory
 from ..io.mounting import apply_mounting
-from ..io.odometer_csv import read_odometer
 from ..io.save import write_solution
-from ..io.timescale import convert_origin
 from ..io.trajectory_csv import parse_init, parse_init_partial
 from ..mechanization.navigator import (PVA_COLUMNS, TRAJECTORY_COLUMNS, Navigator,
-                                       NavigatorConfig, initial_row, trajectory_frame)
+                                       NavigatorConfig, prepend_initial,
+                                       trajectory_with_initial)
+
+if TYPE_CHECKING:
+    from ..estimation.integration import IntegrationConfig
+
+# The estimation package (filters, scipy.stats), the metrics and the aiding readers are
+# imported where they are used: a pure-inertial run needs none of them.
 
 __all__ = ["run_navigate", "load_navigate_config", "data_integration_config",
            "integration_config", "run_navigate_aided", "truth_metrics", "sidecar_paths"]
@@ -54,10 +53,15 @@ def read_imu_calibrated(imu_path: str | Path, imu_axes: str = "FRD",
     (:meth:`ImuCalibration.correct_rates` / ``correct_increments``, block axes after the
     axes conversion, before the mounting). ``options`` (the ``--imu-*`` declarations)
     take precedence over ``imu_axes``."""
-    from ..calibration.session import is_imucal_file, read_calibration_imu
     opts = options or ImuOptions(axes=imu_axes)
-    # the header alone decides (the file is read once, by its reader)
-    if opts.columns is None and sniff(imu_path) == "csv" and is_imucal_file(imu_path):
+    # the header alone decides (the file is read once, by its reader); the calibration
+    # package (scipy.optimize, scipy.stats) is imported only for a header with gyr_x
+    imucal = False
+    if opts.columns is None and sniff(imu_path) == "csv" and _has_imucal_gyro(imu_path):
+        from ..calibration.session import is_imucal_file
+        imucal = is_imucal_file(imu_path)
+    if imucal:
+        from ..calibration.session import read_calibration_imu
         imu = read_calibration_imu(imu_path, imu_axes=opts.axes or "FRD")
     else:
         imu = load_imu(imu_path, replace(opts, mounting=None))
@@ -66,6 +70,20 @@ def read_imu_calibrated(imu_path: str | Path, imu_axes: str = "FRD",
     if opts.mounting is not None:
         imu = apply_mounting(imu, opts.mounting)
     return imu
+
+
+def _has_imucal_gyro(path: str | Path) -> bool:
+    """The first non-comment line names a ``gyr_x`` column: a necessary condition of
+    :func:`strapdown.calibration.session.is_imucal_file` (same header rule)."""
+    try:
+        with open(path, encoding="utf-8", errors="replace") as fh:
+            for line in fh:
+                text = line.strip().lstrip("\ufeff")
+                if text and not text.startswith("#"):
+                    return "gyr_x" in [c.strip().strip('"') for c in text.split(",")]
+    except OSError:
+        pass
+    return False
 
 
 def _calibrated(imu, calibration: str | Path):
@@ -96,20 +114,22 @@ def run_navigate(imu_path: str | Path, init: str, out: str | Path,
     pva = parse_init(init)
     imu = read_imu_calibrated(imu_path, imu_axes, calibration, imu_options)
     nav = Navigator(pva, config, imu.kind)
-    parts = [initial_row(pva, imu.t[0])]
+    parts = []
     n = len(imu.t)
     if progress is not None and hasattr(progress, "total"):
         progress.total = n           # a JobProgress shows a bar over the samples
     for start in range(0, n, chunk):
         stop = min(n, start + chunk)
-        rows = nav.process_arrays(imu.t[start:stop], imu.gyro[start:stop],
-                                  imu.accel[start:stop])
-        parts.append(trajectory_frame(rows))
+        parts.append(nav.process_arrays(imu.t[start:stop], imu.gyro[start:stop],
+                                        imu.accel[start:stop]))
         if progress is not None:
             progress(stop - start)
-    traj = pd.concat(parts)
-    if not np.all(np.isfinite(traj.to_numpy())):
-        bad = traj.index[~np.isfinite(traj.to_numpy()).all(axis=1)][0]
+    rows = parts[0] if len(parts) == 1 else np.vstack(parts)
+    # the initial row and the navigator's rows in one array (no concatenation copies)
+    traj = trajectory_with_initial(pva, imu.t[0], rows)
+    finite = np.isfinite(rows).all(axis=1)
+    if not finite.all():
+        bad = rows[int(np.argmin(finite)), 0]
         raise InputError(f"navigation diverged (non-finite state) at t = {bad:.6f} s",
                          file=str(imu_path))
     truth_frame = load_trajectory(truth) if truth is not None else None
@@ -173,6 +193,7 @@ BARO_SIGMA = 2.0
 
 def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
     """Schema of the ``[integration]`` table (``raw`` decides scalar vs 3-vector keys)."""
+    from ..estimation.integration import FILTERS
     schema: dict[str, Spec] = {
         "imu": Spec(type=str, default=None,
                     doc="sensor preset (strapdown.imu.presets): noise, bias models and "
@@ -252,13 +273,17 @@ def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
     return schema
 
 
-def load_navigate_config(path: str | Path | None) -> tuple[dict[str, Any], dict[str, Any]]:
+def load_navigate_config(path: str | Path | None, *, integration: bool = True
+                         ) -> tuple[dict[str, Any], dict[str, Any]]:
     """``([navigator] mapping, validated [integration] table in SI)`` of a TOML file.
 
     The ``[integration]`` table takes quantities with units (catalogue units
     allowed, converted once to SI); an unknown table or key, a missing unit or
     a wrong dimension is a :class:`~strapdown.config.ConfigError` naming the
-    file, line and key.
+    file, line and key. ``integration=False`` (a pure-inertial run): a file without
+    an ``[integration]`` table gives ``{}`` for it instead of the resolved defaults
+    (nothing of the estimation package is imported); a table that is there is
+    validated all the same.
     """
     raw: dict[str, Any] = {}
     if path is not None:
@@ -268,14 +293,17 @@ def load_navigate_config(path: str | Path | None) -> tuple[dict[str, Any], dict[
         except (OSError, tomllib.TOMLDecodeError):
             raw = {}     # load_config below reports it with file and line
     integ_raw = raw.get("integration", {})
-    schema = {"navigator": Spec(type=dict, default=None),
-              "integration": _integration_schema(integ_raw if isinstance(integ_raw, Mapping)
-                                                 else {})}
+    if integration or "integration" in raw:
+        integ_schema: Any = _integration_schema(integ_raw if isinstance(integ_raw, Mapping)
+                                                else {})
+    else:                    # not needed and not given: no defaults to resolve
+        integ_schema = Spec(type=dict, default=None)
+    schema = {"navigator": Spec(type=dict, default=None), "integration": integ_schema}
     if path is None:
         doc = validate({}, schema, "<defaults>")
     else:
         doc = load_config(path, schema)
-    return dict(doc["navigator"] or {}), doc["integration"]
+    return dict(doc["navigator"] or {}), doc["integration"] or {}
 
 
 def integration_config(table: Mapping[str, Any], overrides: Mapping[str, Any],
@@ -323,6 +351,8 @@ def integration_config(table: Mapping[str, Any], overrides: Mapping[str, Any],
                 "latency", "estimate_latency", "sigma_latency"):
         kw[key] = t[key]
     kw["gate_probability"] = t["gate_probability"] if t["gate"] else None
+    from ..estimation.health import HealthConfig
+    from ..estimation.integration import IntegrationConfig
     kw["health"] = HealthConfig(enabled=bool(t.get("recovery", True)))
     if coning_samples is not None:
         kw["coning_samples"] = int(coning_samples)
@@ -417,6 +447,7 @@ def _on_imu_time_scale(gnss: pd.DataFrame, imu_origin: str | None, imu_week: int
     g_origin = gnss.attrs.get("time_origin")
     if imu_origin is None or g_origin is None or g_origin == imu_origin:
         return gnss, None
+    from ..io.timescale import convert_origin
     t = convert_origin(gnss.index.to_numpy(float), g_origin, imu_origin,
                        gps_week=gnss.attrs.get("gps_week") if g_origin == "week" else imu_week)
     out = gnss.copy()
@@ -595,6 +626,7 @@ def truth_metrics(traj: pd.DataFrame, truth_path: str | Path | pd.DataFrame
     [m/s], heading error (the down component of the NED attitude error) and
     total attitude error angle [deg].
     """
+    from ..analysis.metrics import interpolate_trajectory, trajectory_errors
     if isinstance(truth_path, pd.DataFrame):
         truth = truth_path
         truth_path = truth.attrs.get("source", "truth")
@@ -638,7 +670,12 @@ def sidecar_paths(out: str | Path) -> dict[str, Path]:
 
 
 def _merge_epochs(traj: pd.DataFrame, epochs: pd.DataFrame, tol: float = 1e-9) -> pd.DataFrame:
-    """Trajectory rows with the corrected epoch rows in place of (or between) them."""
+    """Trajectory rows with the corrected epoch rows in place of (or between) them.
+
+    The rows of ``traj`` within ``tol`` of an epoch are dropped, the epoch rows added,
+    all sorted by time (stable: a trajectory row before an epoch row at the same
+    time) and of equal times the last kept -- as ``pd.concat`` + ``sort_index`` +
+    ``duplicated(keep="last")`` would, in one pass over the column arrays."""
     if epochs.empty:
         return traj
     te = epochs.index.to_numpy(float)
@@ -647,8 +684,23 @@ def _merge_epochs(traj: pd.DataFrame, epochs: pd.DataFrame, tol: float = 1e-9) -
     near = np.abs(tr - te[np.clip(j, 0, len(te) - 1)]) <= tol
     if len(te) > 1:
         near |= np.abs(tr - te[j - 1]) <= tol
-    merged = pd.concat([traj[~near], epochs[traj.columns]]).sort_index(kind="stable")
-    return merged[~merged.index.duplicated(keep="last")]
+    cols = list(traj.columns)
+    if any(traj[c].dtype != np.float64 or epochs[c].dtype != np.float64 for c in cols):
+        merged = pd.concat([traj[~near], epochs[cols]]).sort_index(kind="stable")
+        return merged[~merged.index.duplicated(keep="last")]
+    keep = ~near
+    t = np.concatenate([tr[keep], te])
+    order = np.argsort(t, kind="stable")
+    ts = t[order]
+    last = np.ones(len(ts), dtype=bool)
+    last[:-1] = ts[1:] != ts[:-1]
+    take = order[last]
+    block = np.empty((len(cols), len(take)))
+    for i, c in enumerate(cols):
+        block[i] = np.concatenate([traj[c].to_numpy()[keep], epochs[c].to_numpy()])[take]
+    name = traj.index.name if epochs.index.name == traj.index.name else None
+    return pd.DataFrame(block.T, columns=cols, index=pd.Index(ts[last], name=name),
+                        copy=False)
 
 
 def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | Path,
@@ -705,6 +757,7 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
     the table's ARW/VRW times ``zupt_noise_scale``), ``zupt_rate`` epochs per
     second, half a window trimmed from each end.
     """
+    from ..estimation.integration import IntegrationHealthWarning, integrate
     for key in navigator:
         if key != "coning_samples":
             raise ConfigError("with --gnss only [navigator] coning_samples is used; remove "
@@ -746,12 +799,14 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
                          report=auto.report)
     odometer, n_odo = None, 0
     if odometer_path is not None:
+        from ..io.odometer_csv import read_odometer
         odometer = read_odometer(odometer_path)
         n_odo = len(odometer)
         inside = (odometer.index >= t[0]) & (odometer.index <= t[-1])
         odometer = odometer[inside]      # the IMU span decides; counted in the summary
     baro, n_baro = None, 0
     if baro_path is not None:
+        from ..io.baro_csv import read_baro
         baro = read_baro(baro_path)
         n_baro = len(baro)
         baro = baro[(baro.index > t[0]) & (baro.index <= t[-1])]
@@ -759,6 +814,7 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
             baro = baro.assign(sigma_alt=BARO_SIGMA)
     zupt, n_still = None, 0
     if integration["zupt"] == "detect":
+        from ..estimation.zupt import detect_standstill, standstill_epochs
         root_f = math.sqrt(1.0 / float(np.median(np.diff(t))))
         k = integration["zupt_noise_scale"] * root_f
         # never a standstill while the GNSS says the vehicle moves
@@ -780,7 +836,7 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
                                  "smoothed trajectory (IntegrationResult.smoothed)")
         if cfg.feedback == "closed":
             from ..estimation.smoothed_output import smoothed_at_rows
-            forward = pd.concat([initial_row(pva, t[0]), res.trajectory])
+            forward = prepend_initial(pva, t[0], res.trajectory)
             traj = smoothed_at_rows(forward, res.epochs, smoothed)[TRAJECTORY_COLUMNS]
             kind = "smoothed"
         else:
@@ -789,8 +845,7 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
         sig_cols = [c for c in smoothed.columns if str(c).startswith("sigma_")]
         sigma_frame = smoothed[sig_cols].rename(columns=lambda c: str(c)[len("sigma_"):])
     elif cfg.feedback == "closed":
-        traj = pd.concat([initial_row(pva, t[0]), res.trajectory])
-        traj = _merge_epochs(traj, res.epochs)
+        traj = _merge_epochs(prepend_initial(pva, t[0], res.trajectory), res.epochs)
         kind = "closed-loop"
     else:
         traj = res.epochs

@@ -144,11 +144,18 @@ def load_scenario(path: str | Path) -> Scenario:
 
 
 def _write(df: pd.DataFrame, path: Path, fmt: str, writer) -> Path:
+    """``df`` as CSV (``writer``: atomic, the compiled ``%.17g`` renderer of
+    :func:`strapdown.io._csv.write_columns_atomic`) or Parquet (a temporary file
+    renamed; removed on an error)."""
     if fmt == "parquet":
         path = path.with_suffix(".parquet")
         tmp = path.with_name(path.name + ".tmp")
-        df.to_parquet(tmp, index=True)
-        tmp.replace(path)
+        try:
+            df.to_parquet(tmp, index=True)
+            tmp.replace(path)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
         return path
     writer(df, path)
     return path
@@ -190,9 +197,13 @@ def run_simulate(scenario: Scenario, out: str | Path, progress=None) -> dict[str
     stage("sensor errors")
     if scenario.imu_model is not None:
         g, a = scenario.imu_model.apply(t, g_ideal, a_ideal, kind=kind, rng=rng["imu"])
-        measured = pd.DataFrame(np.hstack([g, a]), index=ideal.index, columns=cols)
-        files["imu"] = _write(measured, out / "imu.csv", fmt,
-                              lambda df, p: write_imu(ImuData.from_frame(df), p))
+        if fmt == "parquet":
+            measured = pd.DataFrame(np.hstack([g, a]), index=ideal.index, columns=cols)
+            files["imu"] = _write(measured, out / "imu.csv", fmt, None)
+        else:                  # straight from the arrays: no frame, no copies
+            files["imu"] = out / "imu.csv"
+            write_imu(ImuData(t=ideal.index.to_numpy(), kind=kind, gyro=g, accel=a),
+                      files["imu"])
     stage("aiding sensors")
     if scenario.aiding:
         aiding = simulate_aiding(truth, scenario.aiding, {k: rng[k] for k in scenario.aiding})
