@@ -439,3 +439,19 @@ def test_progress_reports_the_filter_run(data, tmp_path):
     assert len(calls) >= len(data["gnss_frame"]) - 2
     assert done == sorted(done) and calls[-1][1] == len(data["t"]) and done[-1] > 0.9 * len(
         data["t"])
+
+
+@pytest.mark.parametrize("window, expected", [(None, 20), (0, 0), (5, 5)])
+def test_adaptive_window_from_the_config(tmp_path, window, expected):
+    """``[integration] adaptive_window``: the sliding window of the adaptive filter, or
+    with 0 the growing mean (thesis eq. 3.28); a negative window names the key."""
+    from strapdown.config import ConfigError
+    from strapdown.workflows.navigate import integration_config, load_navigate_config
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[integration]\nfilter = "adaptive"\n'
+                   + ("" if window is None else f"adaptive_window = {window}\n"))
+    _, integ = load_navigate_config(cfg)
+    assert integration_config(integ, {}).adaptive_window == expected
+    cfg.write_text('[integration]\nadaptive_window = -1\n')
+    with pytest.raises(ConfigError, match="adaptive_window"):
+        load_navigate_config(cfg)

@@ -418,3 +418,15 @@ def test_jazwinski_significance_ignores_scatter_keeps_real_excess():
     assert q < missing.mean() < 4.0 * q, missing.mean()
     with pytest.raises(ValueError):
         JazwinskiFilter([0.0], [[1.0]], significance=-1.0)
+
+
+def test_chi2_ppf_equals_scipy_stats():
+    """The χ² quantile without scipy.stats gives scipy.stats' values (scalars and arrays)."""
+    from scipy.stats import chi2
+
+    from strapdown.estimation.filters import chi2_ppf
+    p = np.array([1e-6, 0.005, 0.5, 0.9973, 0.9999, 1 - 1e-12])
+    for dof in (1, 2, 3, 6, 21, 300):
+        np.testing.assert_array_equal(chi2_ppf(p, dof), chi2.ppf(p, dof))
+    dofs = np.array([3, 6, 9])
+    np.testing.assert_array_equal(chi2_ppf(0.995, dofs), chi2.ppf(0.995, dofs))

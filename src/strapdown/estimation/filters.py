@@ -47,8 +47,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.linalg import LinAlgError, cho_factor, cho_solve, cholesky, solve_triangular
-from scipy.optimize import minimize_scalar
-from scipy.stats import chi2
+from scipy.special import gammaincinv
 
 __all__ = [
     "FilterDivergenceError",
@@ -62,6 +61,7 @@ __all__ = [
     "rts_smoother",
     "manoeuvre_detector",
     "chi2_gate_threshold",
+    "chi2_ppf",
 ]
 
 
@@ -107,6 +107,16 @@ class UpdateRecord:
     info: dict = field(default_factory=dict)
 
 
+def chi2_ppf(probability, dof):
+    """Quantile of the χ² distribution with ``dof`` degrees of freedom (arrays broadcast).
+
+    ``F^-1(p; k) = 2 P^-1(k/2, p)`` with ``P^-1`` the inverse regularised lower
+    incomplete gamma function (:func:`scipy.special.gammaincinv`), the same values
+    as ``scipy.stats.chi2.ppf`` without importing :mod:`scipy.stats` (0.4 s).
+    """
+    return 2.0 * gammaincinv(0.5 * np.asarray(dof, dtype=float), probability)
+
+
 def chi2_gate_threshold(probability: float, dof: int) -> float:
     """χ² gate ``chi2.ppf(probability, dof)`` (NIS above it is rejected)."""
     return float(_chi2_ppf(float(probability), int(dof)))
@@ -119,7 +129,7 @@ def _chi2_ppf(p: float, dof: int) -> float:
     key = (p, dof)
     val = _PPF_CACHE.get(key)
     if val is None:
-        val = float(chi2.ppf(p, dof))
+        val = float(chi2_ppf(p, dof))
         _PPF_CACHE[key] = val
     return val
 
@@ -841,6 +851,7 @@ class SetMembershipFilter:
             return nu, None, None, None, None, False
         i = int(np.argmin(vals))
         lo, hi = grid[max(i - 1, 0)] if i > 0 else 1e-6, grid[min(i + 1, grid.size - 1)] if i < grid.size - 1 else 1 - 1e-6
+        from scipy.optimize import minimize_scalar
         res = minimize_scalar(f, bounds=(lo, hi), method="bounded", options=dict(xatol=1e-6))
         lam = float(res.x) if np.isfinite(res.fun) and res.fun <= vals[i] else float(grid[i])
         P, K, S, delta = self._fuse(nu, H, R, lam)

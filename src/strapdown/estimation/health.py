@@ -77,7 +77,8 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.stats import chi2
+
+from .filters import chi2_ppf
 
 __all__ = ["HealthConfig", "HealthMonitor", "HealthEvent", "ABSOLUTE_AIDS",
            "inflation_factor", "inflate_covariance", "reset_covariance",
@@ -308,7 +309,7 @@ class HealthMonitor:
                 s = nis[:nwin * w].reshape(nwin, w).sum(axis=1)
                 dof = m[:nwin * w].reshape(nwin, w).sum(axis=1)
                 a = 0.5 * (1.0 - cfg.nis_probability)
-                lo, hi = chi2.ppf(a, dof), chi2.ppf(1.0 - a, dof)
+                lo, hi = chi2_ppf(a, dof), chi2_ppf(1.0 - a, dof)
                 outside = int(np.sum((s < lo) | (s > hi)))
                 above = int(np.sum(s > hi))
             info = {"updates": int(len(acc)), "rejected": int((~acc).sum()),

@@ -79,13 +79,13 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy.stats import chi2
 
 from .. import rotation as rot
 from ..errors import InputError
 from ..mechanization.navigator import trajectory_frame
 from .error_model import ErrorModel
 from .filter_drivers import ENGINES, make_filter
+from .filters import chi2_ppf
 from .health import HealthConfig
 from .pipeline import IntegrationRun, extrapolate
 
@@ -423,7 +423,7 @@ def _imu_from_frame(imu) -> tuple:
 # ----------------------------------------------------------------------------- filter
 def _smf_scale(cfg: IntegrationConfig, m: int) -> float:
     p = 0.9973 if cfg.gate_probability is None else cfg.gate_probability
-    return float(chi2.ppf(p, m))
+    return float(chi2_ppf(p, m))
 
 
 # ----------------------------------------------------------------------------- main

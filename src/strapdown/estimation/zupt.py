@@ -40,9 +40,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike
-from scipy.stats import chi2
 
 from ..errors import InputError
+from .filters import chi2_ppf
 
 __all__ = ["shoe_statistic", "detect_standstill", "standstill_epochs", "gnss_moving_epochs"]
 
@@ -130,7 +130,7 @@ def detect_standstill(t: ArrayLike, dtheta: ArrayLike, dv: ArrayLike, *, window:
     t = np.asarray(t, dtype=float)
     T = shoe_statistic(t, dtheta, dv, window, sigma_gyro, sigma_accel, gravity)
     W = max(3, int(round(window / np.median(np.diff(t)))))
-    gamma = float(chi2.ppf(0.999, 6 * W) / W) if threshold is None else float(threshold)
+    gamma = float(chi2_ppf(0.999, 6 * W) / W) if threshold is None else float(threshold)
     still = T < gamma
     edges = np.flatnonzero(np.diff(np.r_[0, still.astype(np.int8), 0]))
     gap = window if max_gap is None else float(max_gap)

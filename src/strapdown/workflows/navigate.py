@@ -203,6 +203,10 @@ def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
         "recovery": Spec(type=bool, default=True,
                          doc="lock-out recovery: covariance inflation / reset to the aid"),
         "filter": Spec(type=str, default="kf", choices=FILTERS, doc="filter variant"),
+        "adaptive_window": Spec(type=int, default=20, min=0,
+                                doc="filter = \"adaptive\": epochs of the sliding window of "
+                                    "the innovation statistics; 0: the growing mean over all "
+                                    "past epochs (thesis eq. 3.28)"),
         "states": Spec(type=int, default=15, choices=(15, 21), doc="error states"),
         "smooth": Spec(type=bool, default=False, doc="RTS smoothing (if available)"),
         "feedback": Spec(type=str, default="closed", choices=("closed", "open")),
@@ -329,7 +333,7 @@ def integration_config(table: Mapping[str, Any], overrides: Mapping[str, Any],
     t = dict(table)
     t.update({k: v for k, v in overrides.items() if v is not None})
     kw: dict[str, Any] = sensor_noise_kwargs(t, source, noise)
-    for key in ("states", "filter", "dt_cov", "feedback", "output_every"):
+    for key in ("states", "filter", "adaptive_window", "dt_cov", "feedback", "output_every"):
         kw[key] = t[key]
     if t["bias_model"] is not None:
         kw["bias_model"] = t["bias_model"]
