@@ -153,7 +153,13 @@ def test_fill_F_matches_the_error_model_equations(name):
     for k in range(len(rows)):
         ik._fill_F_nb(F, rows[k], f_b[k], w_b[k], model.ncore, model.i_mis, *_taus(model))
         Fr = _F_reference(model, rows[k], f_b[k], w_b[k])
-        np.testing.assert_allclose(F, Fr, rtol=RTOL, atol=1e-300)
+        # the gravity gradients F[5, 0], F[5, 2] are central differences of g (~9.8) over
+        # 1 m / 1e-6 rad: their rounding is ~1e-15 absolute, 1e-10 relative, and depends on
+        # how the compiler contracts normal_gravity_nb in each context
+        grad = np.zeros_like(F, dtype=bool)
+        grad[5, [0, 2]] = True
+        np.testing.assert_allclose(F[~grad], Fr[~grad], rtol=RTOL, atol=1e-300)
+        np.testing.assert_allclose(F[grad], Fr[grad], rtol=1e-8, atol=1e-14)
         # ErrorModel.F is the same function (from the quaternion of its DCM)
         Fm = model.F(rows[k], f_b[k], w_b[k])
         np.testing.assert_allclose(Fm, Fr, rtol=1e-9, atol=1e-14)
