@@ -70,23 +70,11 @@ lever_arm = ["0 m", "0 m", "0 m"]
 _CLI = "import sys; from strapdown.cli import app; sys.argv[0] = 'strapdown'; app()"
 
 
-def increments(n: int, dt: float, seed: int = 0):
-    """``n + 1`` rows of plausible increments of a level vehicle at 45 deg N (the data
-    of :func:`strapdown.motion.synthetic.generate_increments`, kept here so the
-    benchmark does not move when that module does)."""
-    import numpy as np
-    rng = np.random.default_rng(seed)
-    t = np.arange(n + 1) * dt
-    gyro = np.empty((n + 1, 3))
-    accel = np.empty((n + 1, 3))
-    u = 7.292115e-5 * np.sqrt(0.5)
-    gyro[:] = (u * dt, 0.0, -u * dt)
-    gyro += rng.normal(0.0, 1e-6, gyro.shape)
-    gyro[:, 2] += 1e-3 * dt * np.sin(0.05 * t)
-    accel[:] = (0.0, 0.0, -9.806 * dt)
-    accel += rng.normal(0.0, 1e-4, accel.shape)
-    accel[:, 0] += 0.1 * dt * np.cos(0.02 * t)
-    return t, gyro, accel
+def increments(n: int, dt: float):
+    """``n + 1`` rows of plausible increments of a level vehicle at 45 deg N
+    (:func:`strapdown.motion.synthetic.generate_increments`)."""
+    from strapdown.motion.synthetic import generate_increments
+    return generate_increments(n, dt)
 
 
 def generate(folder: Path, duration: float, rate: float = RATE) -> dict[str, Path]:

@@ -50,7 +50,8 @@ dispatch. The plain Kalman steps are those of :mod:`._integration_kernels`
   ``q^ = max(0, (sum num - k sqrt(sum c)) / sum den)`` (``k``: significance).
 
 Helpers: :func:`_finite_meas_nb` (finiteness of ``x``, ``z``, ``H``, ``R``),
-:func:`_innovation_nb` (``nu``, ``S``, its Cholesky factor and the NIS),
+:func:`~._integration_kernels._innovation_nb` (``nu``, ``S``, its Cholesky factor and
+the NIS; shared with the Kalman update),
 :func:`_psd_part_nb` (``G G^T`` of the Jazwinski prediction).
 
 Status codes (returned as ``int``): 1 done (accepted, or processed with some
@@ -76,7 +77,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._integration_kernels import _chol_nb, _kf_predict_nb, _kf_update_nb
+from ._integration_kernels import _chol_nb, _innovation_nb, _kf_predict_nb, _kf_update_nb
 
 # layout of the adaptive filter's integer state ``ist``
 AD_HAVE, AD_COUNT, AD_HEAD, AD_ACTIVE = 0, 1, 2, 3
@@ -284,50 +285,6 @@ def _update_nb(x, P, z, H, R, thr, nu, S, adapt, dx, dPd, xw, dw, ist):
 
 
 @njit(cache=True)
-def _innovation_nb(x, P, z, H, R, nu, S, L):
-    """``nu = z - H x``, ``S = sym(H P H^T + R)``, Cholesky ``S = L L^T``; returns the NIS.
-
-    Returns ``-1.0`` if ``S`` is not positive definite (the NIS is never negative).
-    """
-    n = x.shape[0]
-    m = z.shape[0]
-    PHt = np.zeros((n, m))
-    for a in range(m):
-        for k in range(n):
-            h = H[a, k]
-            if h != 0.0:
-                for i in range(n):
-                    PHt[i, a] += P[i, k] * h
-    for a in range(m):
-        s = z[a]
-        for k in range(n):
-            s -= H[a, k] * x[k]
-        nu[a] = s
-        for b in range(m):
-            t = 0.0
-            for k in range(n):
-                t += H[a, k] * PHt[k, b]
-            S[a, b] = t
-    for a in range(m):
-        for b in range(a):
-            v = 0.5 * (S[a, b] + S[b, a]) + 0.5 * (R[a, b] + R[b, a])
-            S[a, b] = v
-            S[b, a] = v
-        S[a, a] += R[a, a]
-    if not _chol_nb(S, L):
-        return -1.0
-    nis = 0.0
-    w = np.zeros(m)
-    for a in range(m):
-        s = nu[a]
-        for b in range(a):
-            s -= L[a, b] * w[b]
-        w[a] = s / L[a, a]
-        nis += w[a] * w[a]
-    return nis
-
-
-@njit(cache=True)
 def _seq_update_nb(x, P, z, H, R, thr_vec, thr_c, nu, S, comp_nis, comp_ok, L):
     """Sequential scalar update of ``SequentialKalmanFilter`` (Jazwinski 1970 ch. 7), in place.
 
@@ -377,7 +334,7 @@ def _seq_update_nb(x, P, z, H, R, thr_vec, thr_c, nu, S, comp_nis, comp_ok, L):
         comp_ok[a] = True
     if not _finite_meas_nb(x, z, H, R):
         return -5, math.nan, 0.0
-    nis = _innovation_nb(x, P, z, H, R, nu, S, L)
+    nis = _innovation_nb(x, P, z, H, R, nu, S, L, np.empty((n, m)))
     if nis < 0.0:
         return -1, math.nan, 0.0
     if thr_vec >= 0.0 and nis > thr_vec:

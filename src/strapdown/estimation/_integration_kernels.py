@@ -73,24 +73,21 @@ def _chol_nb(A, L):
 
 
 @njit(cache=True)
-def _kf_update_nb(x, P, z, H, R, thr, nu, S):
-    """Joseph-form Kalman update in place (same equations as :meth:`KalmanFilter.update`).
+def _innovation_nb(x, P, z, H, R, nu, S, L, PHt):
+    """``nu = z - H x``, ``PHt = P H^T``, ``S = sym(H P H^T + R)``, Cholesky ``S = L L^T``;
+    returns the NIS ``nu^T S^-1 nu``.
 
-    ``nu = z - H x``, ``S = H P H^T + R``, ``nis = nu^T S^-1 nu``; if ``thr >= 0``
-    and ``nis > thr`` nothing changes (rejected). Otherwise ``K = P H^T S^-1``,
-    ``x += K nu``, ``P = (I - K H) P (I - K H)^T + K R K^T`` (symmetrised).
-    Returns ``(status, nis)``: 1 accepted, 0 rejected, -1 ``S`` not positive
-    definite, -2 the updated ``P`` is not positive definite (left for the caller
-    to repair).
+    Returns ``-1.0`` if ``S`` is not positive definite (the NIS is never negative).
     """
     n = x.shape[0]
     m = z.shape[0]
-    PHt = np.zeros((n, m))
-    for i in range(n):
+    PHt[:, :] = 0.0
+    for a in range(m):
         for k in range(n):
-            p = P[i, k]
-            for a in range(m):
-                PHt[i, a] += p * H[a, k]
+            h = H[a, k]
+            if h != 0.0:
+                for i in range(n):
+                    PHt[i, a] += P[i, k] * h
     for a in range(m):
         s = z[a]
         for k in range(n):
@@ -107,19 +104,37 @@ def _kf_update_nb(x, P, z, H, R, thr, nu, S):
             S[a, b] = v
             S[b, a] = v
         S[a, a] += R[a, a]
-    L = np.zeros((m, m))
     if not _chol_nb(S, L):
-        return -1, np.nan
-    # w = L^-1 nu, nis = |w|^2
+        return -1.0
+    nis = 0.0
     w = np.zeros(m)
     for a in range(m):
         s = nu[a]
         for b in range(a):
             s -= L[a, b] * w[b]
         w[a] = s / L[a, a]
-    nis = 0.0
-    for a in range(m):
         nis += w[a] * w[a]
+    return nis
+
+
+@njit(cache=True)
+def _kf_update_nb(x, P, z, H, R, thr, nu, S):
+    """Joseph-form Kalman update in place (same equations as :meth:`KalmanFilter.update`).
+
+    ``nu = z - H x``, ``S = H P H^T + R``, ``nis = nu^T S^-1 nu``; if ``thr >= 0``
+    and ``nis > thr`` nothing changes (rejected). Otherwise ``K = P H^T S^-1``,
+    ``x += K nu``, ``P = (I - K H) P (I - K H)^T + K R K^T`` (symmetrised).
+    Returns ``(status, nis)``: 1 accepted, 0 rejected, -1 ``S`` not positive
+    definite, -2 the updated ``P`` is not positive definite (left for the caller
+    to repair).
+    """
+    n = x.shape[0]
+    m = z.shape[0]
+    PHt = np.empty((n, m))
+    L = np.zeros((m, m))
+    nis = _innovation_nb(x, P, z, H, R, nu, S, L, PHt)
+    if nis < 0.0:
+        return -1, np.nan
     if thr >= 0.0 and nis > thr:
         return 0, nis
     # K^T = S^-1 (P H^T)^T: solve L L^T K^T = PHt^T
