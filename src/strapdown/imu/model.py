@@ -216,7 +216,6 @@ from functools import lru_cache
 from typing import Any, NamedTuple
 
 import numpy as np
-from scipy import optimize, signal
 
 from strapdown.config import ConfigError, Spec, parse_quantity, validate
 from strapdown.imu import _kernels as _k
@@ -358,6 +357,7 @@ def _flicker_design(t_min: float, t_max: float) -> tuple[np.ndarray, np.ndarray,
     decades = math.log10(t_max / t_min)
     T = np.logspace(math.log10(t_min), math.log10(t_max), int(math.ceil(40 * decades)) + 1)
     a = gauss_markov_allan_variance(T[:, None], 1.0, tau[None, :]) / FLICKER_FLOOR**2
+    from scipy import optimize            # scipy.optimize/signal only where used (0.5 s import)
     x, _ = optimize.nnls(a, np.ones(T.size))
     keep = x > 0
     tau, sigma = tau[keep], np.sqrt(x[keep])
@@ -419,6 +419,7 @@ def _poly_scale(p: np.ndarray, c: float) -> np.ndarray:
 @lru_cache(maxsize=64)
 def _oscillatory_lead_normalized(peak: float, lead_ratio: float) -> tuple[float, float]:
     """``(zeta, w_bw)`` of ``H(s) = (s+1) / ((s²+2ζs+1)(s/r+1))`` with max|H| = peak."""
+    from scipy import optimize
     r = lead_ratio
 
     def mag(z: float, w: np.ndarray | float) -> np.ndarray:
@@ -522,6 +523,7 @@ class TransferFunction:
         """Analog Butterworth low-pass of ``order`` with -3 dB at ``bandwidth_hz``."""
         if not bandwidth_hz > 0 or not math.isfinite(bandwidth_hz):
             raise ValueError("bandwidth must be positive and finite")
+        from scipy import signal
         b, a = signal.butter(int(order), 2 * math.pi * bandwidth_hz, analog=True)
         return cls(tuple(b), tuple(a), prewarp_hz=float(bandwidth_hz),
                    label=f"Butterworth order {int(order)}, -3 dB at {bandwidth_hz:g} Hz")
@@ -529,6 +531,7 @@ class TransferFunction:
     def response(self, f_hz: Any) -> np.ndarray:
         """Complex frequency response ``H(j 2π f)`` of the continuous system."""
         w = 2 * np.pi * np.atleast_1d(np.asarray(f_hz, dtype=float))
+        from scipy import signal
         return signal.freqs(self.num, self.den, worN=w)[1]
 
     def discretize(self, rate: float) -> tuple[np.ndarray, np.ndarray]:
@@ -546,6 +549,7 @@ class TransferFunction:
             ww = 2 * math.pi * fw
             c = ww / (2 * rate * math.tan(ww / (2 * rate)))
             num, den = _poly_scale(num, c), _poly_scale(den, c)
+        from scipy import signal
         b, a, _ = signal.cont2discrete((num, den), 1.0 / rate, method="bilinear")
         b = np.atleast_1d(np.squeeze(np.asarray(b, dtype=float)))
         a = np.atleast_1d(np.asarray(a, dtype=float))
@@ -934,6 +938,7 @@ class _TriadRun:
     def filter(self, s: np.ndarray) -> np.ndarray:
         if self.filt is None:
             return s
+        from scipy import signal
         b, a = self.filt
         if self.zi is None:
             self.zi = signal.lfilter_zi(b, a)[None, :] * s[:, :1]
