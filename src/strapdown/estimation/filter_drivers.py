@@ -12,8 +12,9 @@ The integration pipeline (:mod:`.pipeline`) drives every filter the same way::
 Two engines provide it:
 
 - ``"kernels"`` (default): the numba wrappers of :mod:`.fast_filters` and
-  :mod:`.fast_set_membership` — no scipy and no per-update allocation, so every
-  filter runs at the speed of the Kalman filter's kernels;
+  :mod:`.fast_set_membership` — one kernel call per step, no scipy, a few
+  microseconds per update (the set-membership bound by a compiled bounded Brent
+  search), so every filter runs at the speed of the Kalman filter's kernels;
 - ``"python"``: the readable reference classes of :mod:`.filters`
   (:class:`ReferenceFilter` adapts them), which the kernels are tested against
   (results equal to 1e-9).
