@@ -10,21 +10,36 @@ from strapdown.estimation.error_model import ErrorModel
 
 
 @pytest.mark.parametrize("states, mis", [(15, False), (21, False), (15, True), (21, True)])
-def test_compensation_matches_error_model(states, mis):
+def test_compensation_inverts_the_sensor_model(states, mis):
+    """Increments corrupted by the forward model ``meas = (I + diag(s) + M) true + b dt``
+    (couplings ``M[a, b] = m_ab``, pairs xy xz yx yz zx zy) are recovered exactly."""
     rng = np.random.default_rng(states + mis)
     model = ErrorModel(states, misalignment=mis)
     sens = np.zeros(model.n)
     sens[9:] = rng.normal(0.0, 1e-3, model.n - 9)
     m = 57
     dts = rng.uniform(0.004, 0.006, m)
-    g = rng.normal(0.0, 1e-3, (m, 3))
-    a = rng.normal(0.0, 5e-2, (m, 3))
-    ref_g, ref_a = model.compensate_arrays(g, a, dts, sens)
+    true_g = rng.normal(0.0, 1e-3, (m, 3))
+    true_a = rng.normal(0.0, 5e-2, (m, 3))
+    pairs = ((0, 1), (0, 2), (1, 0), (1, 2), (2, 0), (2, 1))
+    meas = []
+    for true, bias, scale, coup in ((true_g, "gyro_bias", "gyro_scale", "gyro_misalignment"),
+                                    (true_a, "accel_bias", "accel_scale",
+                                     "accel_misalignment")):
+        A = np.eye(3)
+        if states == 21:
+            A += np.diag(sens[model.index[scale]])
+        if mis:
+            for (a, b), v in zip(pairs, sens[model.index[coup]]):
+                A[a, b] = v
+        meas.append(true @ A.T + sens[model.index[bias]] * dts[:, None])
+    g, a = model.compensate_arrays(meas[0], meas[1], dts, sens)
+    np.testing.assert_allclose(g, true_g, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(a, true_a, rtol=0, atol=1e-13)
     out_g, out_a = np.empty_like(g), np.empty_like(a)
-    _compensate_nb(g, a, dts, sens, model.ncore, model.i_mis, out_g, out_a)
-    np.testing.assert_allclose(out_g, ref_g, rtol=1e-13, atol=1e-18)
-    np.testing.assert_allclose(out_a, ref_a, rtol=1e-13, atol=1e-16)
-    assert not np.allclose(out_g, g)          # the errors were removed
+    _compensate_nb(meas[0], meas[1], dts, sens, model.ncore, model.i_mis, out_g, out_a)
+    np.testing.assert_array_equal(out_g, g)
+    assert np.abs(meas[0] - true_g).max() > 1e-7          # there was an error to remove
 
 
 def test_extrapolation_closed_form():

@@ -73,6 +73,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import earth
 from .. import rotation as rot
+from ._pipeline_kernels import _compensate_nb
 from ._propagation_kernels import _fill_F_nb
 
 __all__ = ["ErrorModel", "ErrorModelNoise", "BIAS_MODELS", "nav_state_error"]
@@ -506,27 +507,19 @@ class ErrorModel:
         """Remove biases, scale factors and misalignments of ``dx`` from increments (m, 3).
 
         Inverts the sensor model: ``dtheta = (I + diag(s_g) + M_g)^-1 (dtheta_meas
-        - b_g dt)``, the same for ``dv``; ``dt`` (m,) the sample intervals.
+        - b_g dt)``, the same for ``dv``; ``dt`` (m,) the sample intervals
+        (:func:`._pipeline_kernels._compensate_nb`).
         """
-        dx = np.asarray(dx, dtype=float).reshape(-1)
+        dx = np.ascontiguousarray(dx, dtype=float).reshape(-1)
         if dx.size != self.n:
             raise ValueError(f"dx must have {self.n} elements")
-        dt = np.asarray(dt, dtype=float).reshape(-1, 1)
-        g = np.asarray(dtheta, dtype=float) - dx[self.index["gyro_bias"]] * dt
-        a = np.asarray(dv, dtype=float) - dx[self.index["accel_bias"]] * dt
-        if self.misalignment:
-            for name, scale in (("gyro", "gyro_scale"), ("accel", "accel_scale")):
-                A = np.eye(3) + _coupling_matrix(dx[self.index[f"{name}_misalignment"]])
-                if self.states == 21:
-                    A += np.diag(dx[self.index[scale]])
-                if name == "gyro":
-                    g = np.linalg.solve(A, g.T).T
-                else:
-                    a = np.linalg.solve(A, a.T).T
-        elif self.states == 21:
-            g = g / (1.0 + dx[self.index["gyro_scale"]])
-            a = a / (1.0 + dx[self.index["accel_scale"]])
-        return g, a
+        g = np.ascontiguousarray(dtheta, dtype=float).reshape(-1, 3)
+        a = np.ascontiguousarray(dv, dtype=float).reshape(-1, 3)
+        dt = np.ascontiguousarray(np.broadcast_to(np.asarray(dt, dtype=float).reshape(-1),
+                                                  len(g)))
+        g_out, a_out = np.empty_like(g), np.empty_like(a)
+        _compensate_nb(g, a, dt, dx, self.ncore, self.i_mis, g_out, a_out)
+        return g_out, a_out
 
     def compensate(self, imu_increments: pd.DataFrame, dx: ArrayLike) -> pd.DataFrame:
         """:meth:`compensate_arrays` on an increments DataFrame (index or column ``t``).
@@ -546,14 +539,6 @@ class ErrorModel:
 
 #: (row, column) of the off-diagonal couplings m_ab in the misalignment state order
 COUPLING_PAIRS = ((0, 1), (0, 2), (1, 0), (1, 2), (2, 0), (2, 1))
-
-
-def _coupling_matrix(m: ArrayLike) -> NDArray:
-    """3x3 matrix with zero diagonal from the six couplings ``m_ab`` (order xy xz yx yz zx zy)."""
-    M = np.zeros((3, 3))
-    for (a, b), v in zip(COUPLING_PAIRS, np.asarray(m, dtype=float).reshape(6)):
-        M[a, b] = v
-    return M
 
 
 def _coupling_columns(w: ArrayLike) -> NDArray:
