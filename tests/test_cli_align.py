@@ -336,7 +336,8 @@ def test_vibrating_parked_car_levels(vibrating_files):
 def test_start_option_named(static_csv):
     text = _err(runner.invoke(app, ["align", "--imu", str(static_csv), "--lat", "48",
                                     "--start", "1e5"]))
-    assert text.startswith("error: --start:") and "t_start" not in text
+    assert text.startswith("error: option '--start':") and "t_start" not in text
+    assert "outside the data" in text and "--duration" not in text
 
 
 @pytest.mark.skipif(not LG.is_file(), reason=f"psins-lasergyro data set not found at {LG}")

@@ -75,3 +75,34 @@ def test_cli_bad_integration_key(tmp_path):
     r = CliRunner().invoke(app, ["montecarlo", str(p), "-n", "1", "--executor", "serial",
                                  "--out", str(tmp_path / "o")])
     assert r.exit_code == 2 and "integration.bogus" in r.output
+
+
+def test_cli_bad_workers_leaves_nothing(scenario, tmp_path):
+    out = tmp_path / "w"
+    r = CliRunner().invoke(app, ["montecarlo", str(scenario), "-n", "2", "--workers", "-1",
+                                 "--out", str(out)])
+    assert r.exit_code == 2
+    assert r.output.strip() == ("error: option '--workers': expected a number of worker "
+                                "processes >= 1, got -1")
+    assert not out.exists()
+
+
+def test_cli_baro_odometer_scenario_and_corrupt_resume(scenario, tmp_path):
+    """A scenario with [baro] and [odometer] runs (each sensor its own stream); --resume on
+    a corrupt folder is one line naming the file, and leaves the folder unchanged."""
+    p = tmp_path / "aided.toml"
+    p.write_text(TOML.replace("[integration]", '[baro]\nrate = "1 Hz"\n[odometer]\n'
+                              'rate = "1 Hz"\nsigma = "0.05 m/s"\n[integration]'))
+    out = tmp_path / "a"
+    r = CliRunner().invoke(app, ["montecarlo", str(p), "-n", "2", "--executor", "serial",
+                                 "--out", str(out), "--json"])
+    assert r.exit_code == 0, r.output
+    assert json.loads(r.stdout)["executed"] == 2
+    (out / "runs" / "run_000001.parquet").write_bytes(b"PAR1 x")
+    names = sorted(q.name for q in out.rglob("*"))
+    r = CliRunner().invoke(app, ["montecarlo", str(p), "-n", "3", "--executor", "serial",
+                                 "--out", str(out), "--resume"])
+    assert r.exit_code == 2
+    assert r.output.strip() == (f"error: {out / 'runs' / 'run_000001.parquet'}: corrupt run "
+                                "file; delete it or run without --resume")
+    assert sorted(q.name for q in out.rglob("*")) == names

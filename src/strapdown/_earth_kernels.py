@@ -53,6 +53,23 @@ def gravitation_ecef_nb(r_e):
 
 
 @njit(cache=True)
+def normal_gravitation_ecef_nb(r_e):
+    """Gravitation [m/s^2] in ECEF whose sum with the centrifugal term is normal gravity.
+
+    ``gamma_e = mat_en [0, 0, g(lat, h)] - RATE^2 [x, y, 0]``, see
+    :func:`strapdown.earth.normal_gravitation_ecef`.
+    """
+    lat, lon, alt = ecef_to_lla_nb(r_e)
+    g = normal_gravity_nb(lat, alt)
+    cl = np.cos(lat)
+    out = np.empty(3)
+    out[0] = -g * cl * np.cos(lon) - RATE * RATE * r_e[0]
+    out[1] = -g * cl * np.sin(lon) - RATE * RATE * r_e[1]
+    out[2] = -g * np.sin(lat)
+    return out
+
+
+@njit(cache=True)
 def lla_to_ecef_nb(lat, lon, alt):
     r_m, r_n = radii_of_curvature_nb(lat)
     cl = np.cos(lat)

@@ -64,6 +64,10 @@ __all__ = [
     "load_config",
     "describe_unit",
     "key_lines",
+    "decode_text",
+    "read_text",
+    "read_toml",
+    "locate",
 ]
 
 #: Standard gravity [m/s²]; ``g``, ``mg``, ``µg`` in acceleration-like units.
@@ -424,7 +428,9 @@ class Spec:
     type
         Expected Python type: ``float`` (ints accepted), ``int``, ``bool``,
         ``str``, ``list`` or ``dict``; ``None`` accepts anything. Defaults to
-        ``float`` when ``unit`` is given.
+        ``float`` when ``unit`` is given. An ``int`` key takes TOML integers
+        only: a float is a type error even when integral (``2.0``: "write it
+        without '.0'"), and so are booleans and strings.
     default
         Value used when the key is absent; :data:`REQUIRED` (default) makes
         the key required; ``None`` makes it optional with result ``None``.
@@ -440,6 +446,9 @@ class Spec:
         Unit of a bare number, for keys that name their unit.
     min, max
         Inclusive bounds, in the target unit for quantities.
+    exclusive_min
+        ``min`` itself is not allowed (``min=0.0, exclusive_min=True``: a
+        strictly positive quantity, e.g. a noise sigma that divides).
     items
         For ``type=list``: the :class:`Spec` or table schema of each element;
         for ``type=dict``: of each value of a free-form table.
@@ -456,6 +465,7 @@ class Spec:
     bare_unit: str | None = None
     min: float | None = None
     max: float | None = None
+    exclusive_min: bool = False
     items: Spec | Mapping[str, Any] | None = None
     length: int | None = None
     doc: str = ""
@@ -607,11 +617,28 @@ def _check_value(value: Any, spec: Spec, path: str, source: str | None) -> Any:
         unit = f" {spec.unit}" if spec.unit else ""
         for v in values:
             if isinstance(v, (int, float)) and not isinstance(v, bool):
+                if spec.min is not None and spec.exclusive_min and not v > spec.min:
+                    raise fail(f"value {_plain(v)}{unit} is not above {_plain(spec.min)}{unit}; "
+                               f"expected a value > {_plain(spec.min)}{unit}")
                 if spec.min is not None and v < spec.min:
-                    raise fail(f"value {v!r}{unit} is below the minimum {spec.min!r}{unit}")
+                    raise fail(f"value {_plain(v)}{unit} is below the minimum "
+                               f"{_plain(spec.min)}{unit}")
                 if spec.max is not None and v > spec.max:
-                    raise fail(f"value {v!r}{unit} is above the maximum {spec.max!r}{unit}")
+                    raise fail(f"value {_plain(v)}{unit} is above the maximum "
+                               f"{_plain(spec.max)}{unit}")
     return result
+
+
+def _plain(value: Any) -> str:
+    """A number as a user reads it: ``0.0``, ``3`` -- never ``np.float64(0.0)``."""
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, int) or (hasattr(value, "dtype") and value.dtype.kind in "iu"):
+        return str(int(value))
+    try:
+        return repr(float(value))
+    except (TypeError, ValueError):
+        return str(value)
 
 
 def _check_item(value: Any, items: Spec | Mapping[str, Any] | None, path: str,
@@ -691,6 +718,81 @@ def _line_of(key: str | None, lines: Mapping[str, int]) -> int | None:
     return None
 
 
+def decode_text(raw: bytes, name: str, expected: str = "a TOML file") -> str:
+    """``raw`` decoded as UTF-8 (a leading byte-order mark dropped).
+
+    Raises
+    ------
+    ConfigError
+        ``FILE: not a UTF-8 text file (byte 0x89 at offset 0); expected a TOML
+        file`` for a binary or Latin-1 file.
+    """
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        byte = raw[exc.start] if exc.start < len(raw) else 0
+        raise ConfigError(f"not a UTF-8 text file (byte 0x{byte:02x} at offset {exc.start}); "
+                          f"expected {expected}", file=name) from None
+
+
+def read_text(path: str | os.PathLike, expected: str = "a TOML file") -> str:
+    """The UTF-8 text of a file; missing, unreadable or non-UTF-8 files are a
+    :class:`ConfigError` naming the file and what was expected (e.g. ``"a JSON
+    file"``)."""
+    name = os.fspath(path)
+    try:
+        raw = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise ConfigError(f"file not found; expected {expected}", file=name) from None
+    except IsADirectoryError:
+        raise ConfigError(f"is a folder; expected {expected}", file=name) from None
+    except OSError as exc:
+        raise ConfigError(f"cannot read the file ({exc.strerror or exc}); expected {expected}",
+                          file=name) from None
+    return decode_text(raw, name, expected)
+
+
+def _parse_toml(text: str, name: str) -> dict[str, Any]:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        msg = str(exc)
+        m = _TOML_POS.search(msg)
+        row = None
+        if m:
+            row = int(m.group(1))
+            msg = f"{msg[: m.start()]} (at character {m.group(2)})"
+        raise ConfigError(f"invalid TOML: {msg}", file=name, row=row) from None
+
+
+def read_toml(path: str | os.PathLike) -> tuple[dict[str, Any], str]:
+    """``(document, text)`` of a TOML file, without a schema.
+
+    Every failure is a :class:`ConfigError` naming the file: not found, not
+    readable, not UTF-8 (``not a UTF-8 text file (byte 0x89 at offset 0);
+    expected a TOML file``), TOML syntax (with its line). The text serves
+    :func:`locate` to find the line of a key rejected later.
+    """
+    text = read_text(path, "a TOML file")
+    return _parse_toml(text, os.fspath(path)), text
+
+
+def locate(exc: ConfigError, text: str | None = None) -> ConfigError:
+    """``exc`` with the line of its key in the TOML ``text`` (read from ``exc.file`` when
+    not given; best effort) -- ``exc`` itself when the line is known or cannot be found."""
+    if exc.row is not None or not exc.key:
+        return exc
+    if text is None:
+        try:
+            text = Path(exc.file).read_bytes().decode("utf-8-sig") if exc.file else None
+        except (OSError, UnicodeDecodeError, ValueError):
+            text = None
+    row = _line_of(exc.key, key_lines(text)) if text else None
+    if row is None:
+        return exc
+    return ConfigError(exc.message, file=exc.file, row=row, key=exc.key)
+
+
 def load_config(path: str | os.PathLike, schema: Mapping[str, Any]) -> dict[str, Any]:
     """Load a TOML file and validate it against ``schema``.
 
@@ -718,30 +820,18 @@ def load_config(path: str | os.PathLike, schema: Mapping[str, Any]) -> dict[str,
         raw = Path(path).read_bytes()
     except FileNotFoundError:
         raise ConfigError("configuration file not found", file=name) from None
+    except IsADirectoryError:
+        raise ConfigError("is a folder; expected a TOML configuration file",
+                          file=name) from None
     except OSError as exc:
         raise ConfigError(f"cannot read configuration file: {exc.strerror or exc}",
                           file=name) from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = raw[: exc.start].count(b"\n") + 1
-        raise ConfigError("not valid UTF-8 text; a TOML file must be UTF-8", file=name,
-                          row=line) from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        msg = str(exc)
-        m = _TOML_POS.search(msg)
-        row = None
-        if m:
-            row = int(m.group(1))
-            msg = f"{msg[: m.start()]} (at character {m.group(2)})"
-        raise ConfigError(f"invalid TOML: {msg}", file=name, row=row) from None
+    text = decode_text(raw, name, "a TOML file")
+    data = _parse_toml(text, name)
     try:
         return validate(data, schema, name)
     except ConfigError as exc:
-        if exc.row is None and exc.key:
-            exc = ConfigError(exc.message, file=exc.file, row=_line_of(exc.key, key_lines(text)),
-                              key=exc.key)
-            raise exc from None
-        raise
+        located = locate(exc, text)
+        if located is exc:
+            raise
+        raise located from None

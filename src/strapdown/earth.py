@@ -21,6 +21,7 @@ from ._earth_kernels import (A, B, E2, F, GE, GM, GP, J2, K_SOMIGLIANA,  # noqa:
 
 __all__ = ["A", "B", "E2", "F", "GM", "J2", "RATE", "GE", "GP", "radii_of_curvature",
            "normal_gravity", "gravity_n", "gravitation_ecef", "gravity_ecef",
+           "normal_gravitation_ecef",
            "lla_to_ecef", "ecef_to_lla", "mat_en", "mat_ie", "earth_rate_n",
            "transport_rate_n", "schuler_frequency"]
 
@@ -91,6 +92,32 @@ def gravity_ecef(r_e: ArrayLike) -> NDArray:
     g[..., 0] += RATE ** 2 * r_e[..., 0]
     g[..., 1] += RATE ** 2 * r_e[..., 1]
     return g
+
+
+def normal_gravitation_ecef(r_e: ArrayLike) -> NDArray:
+    """Gravitation in ECEF consistent with WGS-84 normal gravity [m/s^2].
+
+    The vector whose sum with the centrifugal acceleration is the normal
+    gravity vector along the ellipsoid normal:
+
+    ``gamma_e = mat_en(lat, lon) @ [0, 0, g(lat, h)] - RATE^2 [x, y, 0]``,
+
+    with ``g`` = :func:`normal_gravity` (Somigliana, TR8350.2 eq. 4-1, 4-3) at
+    the geodetic coordinates of ``r_e`` and ``-w x (w x r) = RATE^2 [x, y, 0]``
+    the centrifugal acceleration (Groves eq. 2.133). It is what an inertial
+    (ECI) navigator must add to the specific force to reproduce the gravity
+    ``earth.gravity_n`` of a NED navigator; valid in ECI after rotating
+    ``r_e`` to ECEF and the result back. Differs from the J2 gravitation
+    :func:`gravitation_ecef` by about 1e-5 m/s^2.
+    """
+    r_e = np.asarray(r_e, dtype=float)
+    lat, lon, alt = ecef_to_lla(r_e)
+    g = normal_gravity(lat, alt)
+    down = mat_en(lat, lon)[..., :, 2]  # NED down axis resolved in ECEF
+    out = down * g[..., None]
+    out[..., 0] -= RATE ** 2 * r_e[..., 0]
+    out[..., 1] -= RATE ** 2 * r_e[..., 1]
+    return out
 
 
 def lla_to_ecef(lat: ArrayLike, lon: ArrayLike, alt: ArrayLike) -> NDArray:

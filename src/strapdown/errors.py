@@ -6,7 +6,26 @@ the command line can show it as is.
 """
 from __future__ import annotations
 
-__all__ = ["InputError", "OptionError", "AlgorithmError"]
+import re
+
+__all__ = ["InputError", "OptionError", "AlgorithmError", "plain_numbers"]
+
+_NUMPY_SCALAR = re.compile(r"\bnp\.(?:float(?:16|32|64|128)?|longdouble|u?int(?:8|16|32|64)?|"
+                           r"intp|uintp|complex(?:64|128|256)?|bool_?|str_)\(([^()]*)\)")
+_NUMPY_BOOL = re.compile(r"\bnp\.(True|False)_\b")
+
+
+def plain_numbers(text: str) -> str:
+    """``text`` with numpy scalar reprs as plain values: ``np.float64(0.0)`` -> ``0.0``,
+    ``np.int64(3)`` -> ``3``, ``np.True_`` -> ``True`` (numpy >= 2 shows its scalars so
+    in an f-string's ``{x!r}`` or inside a list or tuple).
+
+    Examples
+    --------
+    >>> plain_numbers("got (np.float64(0.0), np.int64(3)) and np.True_")
+    'got (0.0, 3) and True'
+    """
+    return _NUMPY_BOOL.sub(r"\1", _NUMPY_SCALAR.sub(r"\1", text))
 
 
 class InputError(ValueError):
@@ -43,7 +62,7 @@ class InputError(ValueError):
             where.append(f"line {self.row}")
         if self.column is not None:
             where.append(f"{self._column_label} '{self.column}'")
-        text = " ".join(self.message.splitlines())
+        text = plain_numbers(" ".join(str(self.message).splitlines()))
         return f"{', '.join(where)}: {text}" if where else text
 
 

@@ -221,7 +221,14 @@ def test_plot_allan_draws_curves_and_fit():
     ax = fig.axes[0]
     assert ax.get_xscale() == "log" and ax.get_yscale() == "log"
     assert len(ax.lines) >= 3                      # data, fitted total, the white term
-    assert "rad/s" in ax.get_ylabel()
+    # the plot is in the text's unit (deg/h for gyros), not rad/s
+    assert "[deg/h]" in ax.get_ylabel()
+    y = ax.lines[-2].get_ydata()                   # the fitted total (dashed)
+    tau = ax.lines[-2].get_xdata()
+    deg_h = 180.0 / math.pi * 3600.0
+    np.testing.assert_allclose(y * np.sqrt(tau), 0.01 * deg_h, rtol=0.05)  # N / sqrt(tau)
+    si = plot_allan(df, fit_noise_terms(df), catalogue=False).axes[0]
+    assert "rad/s" in si.get_ylabel()
 
 
 def test_allan_from_file(tmp_path):
@@ -282,3 +289,80 @@ def test_write_noise_config(tmp_path):
     assert out["si"]["arw"] >= 1e-5 and out["si"]["gyro_bias_instability"] > 0
     with pytest.raises(InputError, match="does not exist"):
         write_noise_config(result, tmp_path / "nodir" / "n.toml")
+
+
+# ----------------------------------------------------------------------------- record length
+def flicker(n, B, rng, dt=DT):
+    """Flicker (1/f) rate noise of bias instability B: S_y(f) = B^2 / (2 pi f),
+    whose ADEV is flat at B sqrt(2 ln 2 / pi) = 0.664 B (IEEE Std 952, Annex C)."""
+    f = np.fft.rfftfreq(n, dt)
+    spec = np.zeros(f.size, complex)
+    amp = np.sqrt(B ** 2 / (2 * np.pi * f[1:]) / 2)
+    spec[1:] = (rng.standard_normal(f.size - 1) + 1j * rng.standard_normal(f.size - 1)) * amp
+    return np.fft.irfft(spec, n) * np.sqrt(n / dt)
+
+
+def test_short_record_reports_no_rate_random_walk():
+    # 20 min of white noise (0.15 deg/sqrt(h)) plus bias instability (10 deg/h), no RRW:
+    # ~10 clusters at the longest tau, where a scatter upwards used to be fitted as a
+    # rate random walk of 30-60 deg/h/sqrt(h) in a third of the records
+    N, B = math.radians(0.15) / 60, math.radians(10.0) / 3600
+    rate, n = 10.0, 20 * 60 * 10
+    flagged = 0
+    for seed in range(6):
+        rng = np.random.default_rng(seed)
+        y = N * math.sqrt(rate) * rng.standard_normal(n) + flicker(n, B, rng, 1.0 / rate)
+        df = allan_deviation(y, rate, sensor="gyro")
+        fit = fit_noise_terms(df)
+        rw = fit["terms"]["random_walk"]
+        assert rw["coefficient"] == 0.0 and rw["value"] == 0.0, seed
+        if rw.get("dropped"):
+            flagged += 1
+            assert rw["significance"] < allan.Z_MIN and rw["unsupported_value"] > 0
+            assert rw["n_clusters"] <= 20
+            assert any("rate random walk" in w and "too short" in w for w in fit["warnings"])
+        # the bias instability is still read from the flat part
+        assert 0.6 < fit["terms"]["bias_instability"]["value"] / B < 1.6
+    assert flagged >= 1
+
+
+def test_long_record_keeps_a_known_rate_random_walk():
+    # 1 h at 10 Hz, white noise plus RRW K = 30 deg/h/sqrt(h) (crossover near 30 s): the
+    # term dominates from ~40 s to the end (400 s) and must be kept, within the
+    # confidence of the ADEV where it is read (relative sigma 1/sqrt(2 edf))
+    N, K = math.radians(0.15) / 60, math.radians(30.0) / 3600 / 60
+    rng = np.random.default_rng(4)
+    n = 36_000
+    rate = 10.0
+    y = N * math.sqrt(rate) * rng.standard_normal(n)
+    a = rng.standard_normal(n) / math.sqrt(rate)
+    c = rng.standard_normal(n) * math.sqrt(1.0 / rate ** 3 / 12.0)
+    y += K * (np.concatenate(([0.0], np.cumsum(a)))[:-1] + (a / rate / 2.0 + c) * rate)
+    df = allan_deviation(y, rate, sensor="gyro")
+    fit = fit_noise_terms(df)
+    rw = fit["terms"]["random_walk"]
+    assert not rw.get("dropped")
+    assert not any("random walk" in w for w in fit["warnings"])
+    assert rw["significance"] >= allan.Z_MIN
+    lo, hi = rw["tau_dominant"]
+    dom = (df["tau"] >= lo) & (df["tau"] <= hi)
+    rel = 1.0 / np.sqrt(2.0 * df.loc[dom, "edf"].to_numpy())
+    assert abs(rw["value"] / K - 1.0) < 2.0 * rel.max()
+
+
+def test_allan_cli_short_file_and_warning(tmp_path):
+    from typer.testing import CliRunner
+
+    from strapdown.cli import app
+
+    runner = CliRunner()
+    rng = np.random.default_rng(2)
+    t = np.arange(5) * DT
+    short = tmp_path / "short.csv"
+    write_imu(ImuData(t=t, kind="rates", gyro=1e-3 * rng.standard_normal((5, 3)),
+                      accel=[0.0, 0.0, -9.8] + 1e-3 * rng.standard_normal((5, 3))), short)
+    res = runner.invoke(app, ["allan", str(short)])
+    assert res.exit_code == 2
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "Traceback" not in res.output
+    assert str(short) in lines[0] and "5 data rows" in lines[0] and "at least 90" in lines[0]

@@ -112,3 +112,64 @@ def test_budget_monte_carlo_form_matches_covariance_form():
         tol = 3 * mc.loc[name, "rel_sampling_error"]
         for q in ("sigma_pos_h", "sigma_att"):
             assert abs(mc.loc[name, q] / cov.loc[name, q] - 1) < tol, (name, q)
+
+
+def test_from_imu_model_counts_the_fixed_bias():
+    """The random constant of a budget is the bias unknown to the navigator: turn-on σ and
+    fixed bias add in quadrature (RMS over the axes)."""
+    from strapdown.imu import ImuModel
+    m = ImuModel.from_config({"rate": "100 Hz",
+                              "gyro": {"bias": "3 deg/h", "bias_turn_on": "4 deg/h"},
+                              "accel": {"bias": ["1 mg", "2 mg", "2 mg"],
+                                        "bias_turn_on": "1 mg"}})
+    s = ErrorSources.from_imu_model(m)
+    assert s.gyro_bias == pytest.approx(np.radians(5.0) / 3600, rel=1e-12)
+    assert s.accel_bias == pytest.approx(9.80665e-3 * np.sqrt(3.0 + 1.0), rel=1e-12)
+
+
+@pytest.mark.parametrize("args, option", [(["--dt", "0"], "--dt"), (["--dt", "-1"], "--dt"),
+                                          (["--criterion-position", "0"],
+                                           "--criterion-position")])
+def test_cli_budget_bad_options_one_line(tmp_path, args, option):
+    path = tmp_path / "s.toml"
+    path.write_text(SCENARIO)
+    r = CliRunner().invoke(app, ["budget", str(path), *args])
+    assert r.exit_code == 2, r.output
+    lines = r.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: option '{option}': expected")
+
+
+def test_cli_budget_of_a_montecarlo_scenario_is_aided(tmp_path):
+    """A Monte Carlo scenario ([integration], GNSS and baro): the aided budget, whose σ are
+    far below the free-inertial ones and equal scenario_budget's."""
+    from strapdown.workflows.montecarlo import scenario_budget
+    path = tmp_path / "mc.toml"
+    path.write_text(SCENARIO + """
+[gnss]
+rate = "1 Hz"
+sigma_horizontal = "1.5 m"
+sigma_vertical = "3 m"
+[baro]
+rate = "1 Hz"
+sigma = "0.5 m"
+[integration]
+filter = "kf"
+states = 15
+""")
+    r = CliRunner().invoke(app, ["budget", str(path), "--json"])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    assert doc["mode"] == "aided" and doc["aids"] == ["gnss", "baro"]
+    assert doc["t_final"] == pytest.approx(30.0)
+    ref = scenario_budget(str(path))
+    assert doc["final_sigma"] == pytest.approx(ref["final_sigma"], rel=1e-12)
+    # GNSS σ 1.5 m per axis bounds the filtered horizontal σ (sqrt(2) 1.5 m)
+    assert doc["sigma_pos_h"] < np.sqrt(2) * 1.5
+    r = CliRunner().invoke(app, ["budget", str(path), "--free-inertial", "--json"])
+    assert r.exit_code == 0, r.output
+    free = json.loads(r.stdout)
+    assert free["mode"] == "free_inertial"
+    total = [row for row in free["budget"] if row["source"] == "total"][0]
+    assert total["sigma_pos_h"] > 2 * doc["sigma_pos_h"]
+    r = CliRunner().invoke(app, ["budget", str(path)])
+    assert r.exit_code == 0 and "aided error budget" in r.output

@@ -73,4 +73,4 @@ def test_cli_wordlength(cli_app, tmp_path):
     assert res.exit_code == 0, res.output
     assert "arcsec/s" in res.output and csv.stat().st_size > 0
     res = CliRunner().invoke(cli_app, ["study", "wordlength", "--arithmetic", "decimal"])
-    assert res.exit_code == 2 and "unknown arithmetic" in res.output
+    assert res.exit_code == 2 and "option '--arithmetic'" in res.output and "'decimal'" in res.output

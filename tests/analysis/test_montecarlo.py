@@ -15,6 +15,7 @@ import pandas as pd
 import pytest
 
 from strapdown.analysis import montecarlo as mc
+from strapdown.errors import InputError
 from strapdown.workflows.montecarlo import scenario_run
 
 pytest.importorskip("pyarrow")
@@ -174,3 +175,65 @@ def test_throughput_measurement(capsys):
     r2 = mc.throughput(2, 2, "processes", run_fn=RUN)
     assert r1["runs_per_s"] > 0 and r2["runs_per_s"] > 0
     print(f"serial {r1['runs_per_s']:.2f} runs/s, 2 processes {r2['runs_per_s']:.2f} runs/s")
+
+
+def _failing_run(ss):
+    if ss.spawn_key[-1] == 2:
+        raise RuntimeError("boom")
+    return RUN(ss)
+
+
+def _listing(d: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(d)): p.read_bytes() for p in sorted(d.rglob("*")) if p.is_file()}
+
+
+def test_failing_run_leaves_folder_as_it_was(serial, tmp_path):
+    """A run that raises: a fresh folder is removed; an existing ensemble is restored byte
+    for byte (overwritten run files, manifest and summary put back, new files removed)."""
+    fresh = tmp_path / "fresh"
+    with pytest.raises(mc.MonteCarloRunError, match="run 2 failed: RuntimeError: boom"):
+        mc.run_montecarlo(_failing_run, 4, 11, fresh, progress=False)
+    assert not fresh.exists()
+    old = tmp_path / "old"
+    mc.run_montecarlo(RUN, 2, 5, old, progress=False)
+    before = _listing(old)
+    with pytest.raises(mc.MonteCarloRunError):
+        mc.run_montecarlo(_failing_run, 4, 11, old, executor="processes", workers=2,
+                          progress=False)
+    assert _listing(old) == before
+
+
+def test_bad_workers_and_corrupt_resume_name_the_file(serial, tmp_path):
+    with pytest.raises(ValueError, match="workers"):
+        mc.run_montecarlo(RUN, 2, 11, tmp_path / "w", executor="processes", workers=-1,
+                          progress=False)
+    assert not (tmp_path / "w").exists()
+    out = tmp_path / "c"
+    mc.run_montecarlo(RUN, 2, 11, out, progress=False)
+    (out / "runs" / "run_000001.parquet").write_bytes(b"PAR1 not parquet")
+    with pytest.raises(InputError, match=r"run_000001\.parquet: corrupt run file; delete it "
+                                         r"or run without --resume"):
+        mc.run_montecarlo(RUN, 3, 11, out, resume=True, progress=False)
+    assert not (out / "runs" / "run_000002.parquet").exists()
+    (out / "montecarlo.json").write_text("{bad")
+    with pytest.raises(InputError, match=r"montecarlo\.json: not a strapdown Monte Carlo"):
+        mc.run_montecarlo(RUN, 3, 11, out, resume=True, progress=False)
+
+
+def test_attitude_error_is_minus_phi():
+    """trajectory_errors' attitude is -phi of the error model: a known phi applied as
+    C_est = (I - [phi x]) C_true, i.e. q_est = q(-phi) ⊗ q_true."""
+    from strapdown import rotation as rot
+    from strapdown.analysis.metrics import ARCSEC, trajectory_errors
+    phi = np.array([2e-4, -3e-4, 1e-3])
+    q_t = rot.quat_from_rph(0.1, -0.2, 1.0)
+    q_e = rot.quat_mult(rot.quat_from_rotvec(-phi), q_t)
+    row = {"lat": 50.0, "lon": 30.0, "alt": 100.0, "VN": 0.0, "VE": 0.0, "VD": 0.0}
+    est = pd.DataFrame([{**row, **dict(zip(("q_w", "q_x", "q_y", "q_z"), q_e))}], index=[0.0])
+    tru = pd.DataFrame([{**row, **dict(zip(("q_w", "q_x", "q_y", "q_z"), q_t))}], index=[0.0])
+    err = trajectory_errors(est, tru)
+    c_e, c_t = rot.mat_from_quat(q_e), rot.mat_from_quat(q_t)
+    skew = np.array([[0, -phi[2], phi[1]], [phi[2], 0, -phi[0]], [-phi[1], phi[0], 0]])
+    np.testing.assert_allclose(c_e, (np.eye(3) - skew) @ c_t, atol=1e-6)
+    np.testing.assert_allclose(err[["att_n", "att_e", "att_d"]].to_numpy()[0] * ARCSEC, -phi,
+                               rtol=1e-9)

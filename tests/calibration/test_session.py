@@ -161,6 +161,25 @@ def test_static_segment_with_motion(sim, tmp_path):
     _check(tmp_path, imu, bad, "segment 'z_a': static segment with motion: rate scatter")
 
 
+def test_static_segment_that_is_a_constant_rate_turn_is_named(sim, tmp_path):
+    """Pose y_a (y down) recorded while turning at a constant 30 deg/s about the vertical:
+    no scatter, so only its mean rate (bias + 30 deg/s about y, where every other static
+    reads the bias) betrays it. The error names y_a -- not the x rotation whose off-axis
+    angle the spoiled bias would inflate -- and the turn, 30 deg/s x 15 s = 450 deg."""
+    imu, doc = sim
+    imu = ImuData(t=imu.t, kind="rates", gyro=imu.gyro.copy(), accel=imu.accel,
+                  source=imu.source)
+    s, e = doc["y_a"]["start"], doc["y_a"]["end"]
+    w = np.zeros((e - s, 3))
+    w[:, 1] = 30 * D2R
+    f = np.tile([0.0, -G0, 0.0], (e - s, 1))
+    imu.gyro[s:e] += GYRO.apply(w, f) - GYRO.apply(np.zeros_like(w), f)
+    text = _check(tmp_path, imu, doc, "segment 'y_a': static segment turns at a constant rate")
+    turn = float(text.split("it turns by ")[1].split(" deg")[0])
+    assert abs(turn - 30 * 15 * GYRO.matrix[1, 1]) < 15     # scale factor, cross-axis: few deg
+    assert "x_rot" not in text
+
+
 def test_static_limits_from_the_data_hand_held(sim, tmp_path):
     """Hand-held poses (1.2 deg/s of tremor on every static) pass with the limit taken from
     the data, fail with the bench limit of 1 deg/s; a turn inside a static still fails,

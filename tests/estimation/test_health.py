@@ -183,3 +183,17 @@ def test_unmodelled_bias_step_recovers_without_lock_out(car):
     _, e_off = _horizontal_error(car, off)
     assert e_on.max() < 10.0 and e_off.max() > 100.0
     assert len(on.events) >= 1 and float(on.events["t"].iloc[0]) < 80.0
+
+
+def test_aided_run_without_any_absolute_update_is_failed():
+    """GNSS given (absolute_aids) but no fix reached the gate -- every one lost before the
+    filter: the run is free-inertial and must not pass as ok; without absolute aids an
+    empty innovation record stays ok."""
+    import pandas as pd
+    cols = ["t", "type", "accepted", "nis", "nu_1", "nu_2", "nu_3", "nnu_1", "nnu_2", "nnu_3"]
+    zupt = pd.DataFrame([[1.0, "zupt", True, 1.0, 0.1, 0.1, 0.1, 0.5, 0.5, 0.5]], columns=cols)
+    s = HealthMonitor(absolute_aids=True).summary(zupt, {})
+    assert s["status"] == "failed" and "no update of an absolute aid" in s["reasons"][0]
+    assert HealthMonitor(absolute_aids=False).summary(zupt, {})["status"] == "ok"
+    assert HealthMonitor(absolute_aids=False).summary(pd.DataFrame(columns=cols),
+                                                      {})["status"] == "ok"

@@ -126,7 +126,8 @@ def test_failed_rename_removes_temp(tmp_path, monkeypatch):
         raise OSError("rename failed")
 
     monkeypatch.setattr(_csv.os, "replace", fail)
-    with pytest.raises(OSError, match="rename failed"):
+    # the failure names the target the user asked for, never the temporary file
+    with pytest.raises(InputError, match=r"traj\.csv: cannot write the file: rename failed"):
         write_trajectory(make_trajectory(3), path)
     monkeypatch.undo()
     assert os.listdir(tmp_path) == []

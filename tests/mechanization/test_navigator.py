@@ -15,7 +15,7 @@ ALGOS = [("rotvec", "coning"), ("quaternion", "rk4"), ("dcm", "rk4"), ("euler", 
 
 def _run(motion, t, gravity="somigliana", **opts):
     imu = motion.imu_increments(t, gravity=gravity)
-    est = navigate(imu, motion.pva(t[0]), NavigatorConfig(**opts))
+    est = navigate(imu, motion.pva(t[0]), NavigatorConfig(gravity=gravity, **opts))
     return est, trajectory_errors(est, motion.trajectory(est.index.to_numpy()))
 
 
@@ -32,7 +32,8 @@ def test_stationary_one_hour_no_drift(stationary_hour, frame, attitude, integrat
     # ideal IMU at rest, h = 0, 1 h at 100 Hz, free vertical channel
     motion, t, imu = stationary_hour
     gravity = "j2" if frame == "eci" else "somigliana"
-    cfg = NavigatorConfig(attitude=attitude, integrator=integrator, nav_frame=frame)
+    cfg = NavigatorConfig(attitude=attitude, integrator=integrator, nav_frame=frame,
+                          gravity=gravity)
     est = navigate(imu[gravity], motion.pva(t[0]), cfg)
     s = error_summary(trajectory_errors(est, motion.trajectory(est.index.to_numpy())))
     assert len(est) == 180_001
@@ -204,7 +205,8 @@ def test_vertical_channel_modes(frame):
     imu["dv_z"] += np.r_[0.0, np.diff(t)] * b
     alt = {}
     for mode in ("free", "fixed", "damped"):
-        cfg = NavigatorConfig(altitude=mode, damping_period=100.0, nav_frame=frame)
+        cfg = NavigatorConfig(altitude=mode, damping_period=100.0, nav_frame=frame,
+                              gravity="j2" if frame == "eci" else "somigliana")
         est = navigate(imu, motion.pva(0.0), cfg, h_ext=np.zeros(len(t)) if mode == "damped"
                        else None)
         alt[mode] = est["alt"].to_numpy()

@@ -395,7 +395,8 @@ def test_zero_test_fast(flight):
     assert s["pos_err_m"] < 1e-3
     assert s["vel_err_mps"] < 1e-5
     assert s["att_err_arcsec"] < 1e-3
-    s = _nav_errors(flight, 100.0, "j2", coning_samples=2, nav_frame="eci")
+    # ECI with the same (default) normal gravity as the synthesized increments
+    s = _nav_errors(flight, 100.0, coning_samples=2, nav_frame="eci")
     assert s["pos_err_m"] < 1e-3 and s["att_err_arcsec"] < 1e-3
 
 

@@ -246,23 +246,28 @@ def gnss_track(gnss: pd.DataFrame, *, velocity_window: float = 3.0,
     Raises
     ------
     InputError
-        Missing ``lat, lon, alt``, fewer than 2 fixes, non-increasing ``t``.
+        Missing ``lat, lon, alt``, no fix, non-increasing ``t``, one fix without
+        ``VN, VE, VD`` (its velocity cannot be derived).
     """
     miss = [c for c in ("lat", "lon", "alt") if c not in gnss.columns]
     if miss:
         raise InputError(f"GNSS fixes need lat, lon, alt; '{miss[0]}' is missing", file="gnss",
                          column=miss[0])
     tg = gnss["t"].to_numpy(float) if "t" in gnss.columns else gnss.index.to_numpy(float)
-    if len(tg) < 2 or not np.all(np.diff(tg) > 0):
-        raise InputError("GNSS needs >= 2 fixes with strictly increasing t", file="gnss",
-                         column="t")
+    has_vel = all(c in gnss.columns for c in ("VN", "VE", "VD"))
+    name = str(gnss.attrs.get("source") or "gnss")
+    if len(tg) == 0 or not np.all(np.diff(tg) > 0):
+        raise InputError("GNSS needs fixes with strictly increasing t", file=name, column="t")
+    if len(tg) < 2 and not has_vel:      # one fix with VN, VE, VD: its velocity is measured
+        raise InputError("one GNSS fix without VN, VE, VD columns: its velocity needs >= 2 "
+                         "fixes (or give the velocity columns)", file=name, column="t")
     lat = np.radians(gnss["lat"].to_numpy(float))
     lon = np.radians(gnss["lon"].to_numpy(float))
     alt = gnss["alt"].to_numpy(float)
     sp = np.column_stack([gnss[c].to_numpy(float) if c in gnss.columns
                           else np.full(len(tg), default_sigma_pos)
                           for c in ("sigma_n", "sigma_e", "sigma_d")])
-    if all(c in gnss.columns for c in ("VN", "VE", "VD")) and not _differenced(gnss, tg):
+    if has_vel and (len(tg) < 2 or not _differenced(gnss, tg)):
         vel = gnss[["VN", "VE", "VD"]].to_numpy(float)
         sv = (np.hypot(gnss["sigma_vn"].to_numpy(float), gnss["sigma_ve"].to_numpy(float))
               / math.sqrt(2.0) if {"sigma_vn", "sigma_ve"} <= set(gnss.columns)

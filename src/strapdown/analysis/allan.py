@@ -71,6 +71,21 @@ coefficients give ``Q = sqrt(c/3)``, ``N = sqrt(c)``, ``K = sqrt(3 c)``,
 ``R = sqrt(2 c)``; the bias instability is reported as ``min σ / 0.664`` at
 the minimum of the measured curve (an upper bound, flagged, when the minimum
 is at an end of the curve), with the fitted flat term alongside.
+Record length: the long-τ terms (rate random walk, rate ramp) rest on the
+few clusters at the end of the curve, where a 20-minute record leaves ~10
+clusters and an ADEV uncertainty of ±20 % (1 σ); a scatter of the flat part
+upwards is then readily fitted as a random walk. Such a term is kept only if
+the record resolves it: the relative standard deviation of an ADEV estimate
+of ``edf`` degrees of freedom is ``r = 1 / sqrt(2 edf)`` (``σ² edf / σ_true²``
+is χ²_edf, variance ``2 edf``), the term raises the fitted ADEV by
+``e = 1 / sqrt(1 - share) - 1`` where its share of the fitted variance is
+``share``, and it is significant if ``max_τ e / r >= Z_MIN = 3`` (it lifts
+the curve by three standard deviations somewhere: the last octave of τ holds
+only a few independent estimates, and two standard deviations let one in ten
+20-minute white-plus-flicker records through). Otherwise it is dropped
+(refit without it; the entry keeps ``coefficient = 0``, ``dropped = True``,
+``unsupported_value``), and the fit carries a warning naming the term, the τ
+and the number of clusters there.
 References: IEEE Std 952-1997 Annex C; El-Sheimy, Hou & Niu, "Analysis and
 Modeling of Inertial Sensors Using Allan Variance", IEEE TIM 57(1), 2008;
 Riley, NIST SP 1065 (2008).
@@ -89,7 +104,8 @@ from numpy.typing import ArrayLike
 from strapdown.config import G0
 from strapdown.errors import InputError
 
-__all__ = ["ONE_SIGMA", "TERMS", "allan_deviation", "fit_noise_terms", "plot_allan",
+__all__ = ["ONE_SIGMA", "TERMS", "Z_MIN", "allan_deviation", "fit_noise_terms", "plot_allan",
+           "adev_display_unit",
            "allan_from_file", "write_noise_config"]
 
 #: Probability content of ±1 σ of a normal distribution (default confidence level).
@@ -107,6 +123,13 @@ TERMS: dict[str, tuple[int, float, float | None]] = {
 _DEFAULT_TERMS = tuple(TERMS)
 _B_FACTOR = 0.664
 _REWEIGHT = 10  # at most this many refits with weights from the fitted variance
+#: Long-τ terms checked against the record length (module notes, "Record length").
+_LONG_TERMS = ("random_walk", "ramp")
+#: Significance (in ADEV standard deviations) a long-τ term needs to be kept.
+Z_MIN = 3.0
+_TERM_TEXT = {"quantization": "quantization noise", "white": "white noise",
+              "bias_instability": "bias instability", "random_walk": "rate random walk",
+              "ramp": "rate ramp"}
 
 _RAD2DEG = 180.0 / math.pi
 # (SI unit, catalogue unit, factor SI -> catalogue) per sensor and term
@@ -340,8 +363,78 @@ def _df_axes(df: pd.DataFrame) -> list[str]:
     return found
 
 
+def _term_significance(share: np.ndarray, edf: np.ndarray) -> tuple[float, int]:
+    """``(max_τ e / r, index of that τ)``: how many ADEV standard deviations a term
+    lifts the fitted curve (module notes, "Record length")."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lift = 1.0 / np.sqrt(np.clip(1.0 - share, 0.0, None)) - 1.0
+        z = lift * np.sqrt(2.0 * edf)
+    z = np.where(np.isfinite(z) | (share >= 1.0), z, 0.0)
+    i = int(np.argmax(z))
+    return float(z[i]), i
+
+
 def _fit_axis(tau: np.ndarray, adev: np.ndarray, edf: np.ndarray, terms: Sequence[str],
-              sensor: str | None) -> dict[str, Any]:
+              sensor: str | None, clusters: np.ndarray | None = None) -> dict[str, Any]:
+    """Fit, then drop the long-τ terms the record does not resolve and refit."""
+    ok = np.isfinite(adev) & (adev > 0) & np.isfinite(edf) & (edf > 0)
+    if clusters is not None:
+        clusters = clusters[ok]
+    terms = tuple(terms)
+    fit = _fit_axis_once(tau, adev, edf, terms, sensor)
+    dropped: dict[str, dict[str, Any]] = {}
+    warnings: list[str] = []
+    while True:
+        weak = []
+        tau_ok, edf_ok = tau[ok], edf[ok]
+        for name in terms:
+            entry = fit["terms"][name]
+            if name not in _LONG_TERMS or entry["coefficient"] <= 0:
+                continue
+            z, i = _term_significance(np.asarray(entry.pop("_share")), edf_ok)
+            entry["significance"] = z
+            if z < Z_MIN:
+                weak.append((z, name, i))
+        for entry in fit["terms"].values():
+            entry.pop("_share", None)
+        if not weak:
+            break
+        z, name, i = min(weak)
+        entry = fit["terms"][name]
+        n_cl = None if clusters is None else int(clusters[i])
+        where = f"tau = {float(tau_ok[i]):.4g} s" + (
+            f" with {n_cl} non-overlapping clusters" if n_cl is not None else "")
+        val = entry.get("catalogue")
+        unit = entry.get("catalogue_unit") if val is not None else entry["unit"]
+        val = entry["value"] if val is None else val
+        warnings.append(
+            f"{_TERM_TEXT[name]} {val:.4g} {unit} not resolved by the record: it lifts the "
+            f"ADEV by {z:.2f} standard deviations at most (at {where}, "
+            f"±{100.0 / math.sqrt(2.0 * float(edf_ok[i])):.0f} % 1-sigma), fewer than "
+            f"{Z_MIN:g}; dropped (record too short to identify it)")
+        dropped[name] = {"coefficient": 0.0, "power": entry["power"], "value": 0.0,
+                         "tau_read": entry["tau_read"], "tau_dominant": None, "share": 0.0,
+                         "unit": entry["unit"],
+                         "catalogue": None if entry.get("catalogue") is None else 0.0,
+                         "catalogue_unit": entry.get("catalogue_unit"), "dropped": True,
+                         "significance": z, "unsupported_value": entry["value"],
+                         "unsupported_catalogue": entry.get("catalogue"),
+                         "tau_checked": float(tau_ok[i]), "n_clusters": n_cl}
+        kept = tuple(t for t in terms if t not in dropped)
+        fit = _fit_axis_once(tau, adev, edf, kept, sensor)
+        terms = kept
+    fit["terms"] = {name: (dropped[name] if name in dropped else fit["terms"][name])
+                    for name in _ordered(fit["terms"], dropped)}
+    fit["warnings"] = warnings
+    return fit
+
+
+def _ordered(kept: Mapping[str, Any], dropped: Mapping[str, Any]) -> list[str]:
+    return [t for t in TERMS if t in kept or t in dropped]
+
+
+def _fit_axis_once(tau: np.ndarray, adev: np.ndarray, edf: np.ndarray, terms: Sequence[str],
+                   sensor: str | None) -> dict[str, Any]:
     from scipy.optimize import nnls
 
     ok = np.isfinite(adev) & (adev > 0) & np.isfinite(edf) & (edf > 0)
@@ -387,6 +480,7 @@ def _fit_axis(tau: np.ndarray, adev: np.ndarray, edf: np.ndarray, terms: Sequenc
         entry["tau_dominant"] = ([float(tau[dominant[0]]), float(tau[dominant[-1]])]
                                  if dominant.size else None)
         entry["share"] = float(np.nanmax(share[:, j])) if coef[j] > 0 else 0.0
+        entry["_share"] = np.nan_to_num(share[:, j])
         if name == "bias_instability":
             i_min = int(np.argmin(adev))
             entry["fit_value"] = value
@@ -442,7 +536,14 @@ def fit_noise_terms(adev_df: pd.DataFrame,
         "rms_log_residual" (rms of log10 fitted/measured ADEV), "tau_range"}``;
         the bias instability also has ``fit_value`` (from the flat fitted
         term) and ``bound`` (``"upper"`` if the minimum is at an end of the
-        curve). For several axes: ``{axis: <that dict>}``.
+        curve). The long-τ terms (random walk, ramp) that were fitted carry
+        ``significance`` (ADEV standard deviations by which they lift the
+        curve); one below :data:`Z_MIN` is dropped (refit without it) and its
+        entry has ``coefficient = 0``, ``dropped = True``,
+        ``unsupported_value``/``unsupported_catalogue`` (the value it had),
+        ``tau_checked`` and ``n_clusters`` there; ``"warnings"`` lists them
+        as text (module notes, "Record length"). For several axes:
+        ``{axis: <that dict>}``.
     """
     terms = tuple(terms)
     unknown = [t for t in terms if t not in TERMS]
@@ -469,7 +570,9 @@ def fit_noise_terms(adev_df: pd.DataFrame,
             edf = adev_df["n_clusters"].to_numpy(dtype=np.float64)
         else:
             edf = np.ones(tau.size)
-        result[name] = _fit_axis(tau[sel], adev[sel], edf[sel], terms, sensor)
+        clusters = (adev_df["n_clusters"].to_numpy(dtype=np.float64)[sel]
+                    if "n_clusters" in adev_df.columns else None)
+        result[name] = _fit_axis(tau[sel], adev[sel], edf[sel], terms, sensor, clusters)
     if axis is not None or len(axes) == 1:
         return result[axis if axis is not None else axes[0]]
     return result
@@ -484,8 +587,22 @@ def _model(fit_axis: Mapping[str, Any], tau: np.ndarray, only: str | None = None
 
 
 # ----------------------------------------------------------------------------- plot
+def adev_display_unit(sensor: str | None) -> tuple[str, float]:
+    """``(unit, factor SI -> unit)`` of the ADEV axis: the catalogue unit of a rate.
+
+    ``deg/h`` for gyros, ``ug`` for accelerometers (the units of the bias
+    instability in the text output), the data unit otherwise.
+    """
+    units = _UNITS.get(sensor or "")
+    if units is None:
+        return _DATA_UNIT.get(sensor, "u"), 1.0
+    _, cat, factor = units["bias_instability"]
+    return cat, factor
+
+
 def plot_allan(adev_df: pd.DataFrame, fit: Mapping[str, Any] | None = None, *,
-               ax=None, title: str | None = None, unit: str | None = None):
+               ax=None, title: str | None = None, unit: str | None = None,
+               catalogue: bool = True):
     """Log-log Allan deviation plot with confidence error bars and fitted lines.
 
     Parameters
@@ -500,6 +617,10 @@ def plot_allan(adev_df: pd.DataFrame, fit: Mapping[str, Any] | None = None, *,
         Matplotlib axes to draw into (default: a new figure).
     title, unit
         Title and ADEV unit label (default from ``attrs["sensor"]``).
+    catalogue
+        Plot the ADEV in the catalogue unit of the text output
+        (:func:`adev_display_unit`: ``deg/h`` for gyros, ``ug`` for
+        accelerometers; default) instead of the SI data unit.
 
     Returns
     -------
@@ -518,32 +639,36 @@ def plot_allan(adev_df: pd.DataFrame, fit: Mapping[str, Any] | None = None, *,
     if fit is not None:
         fits = {axes[0]: fit} if "terms" in fit else dict(fit)
     dense = np.logspace(np.log10(tau[0]), np.log10(tau[-1]), 200) if tau.size else tau
+    sensor = adev_df.attrs.get("sensor")
+    if sensor is None and fits:
+        sensor = next(iter(fits.values())).get("sensor")
+    shown, k = adev_display_unit(sensor) if catalogue else (_DATA_UNIT.get(sensor, "u"), 1.0)
     for i, name in enumerate(axes):
         s = _sfx(name)
         adev = adev_df[f"adev{s}"].to_numpy(dtype=np.float64)
         color = f"C{i}"
         yerr = None
         if f"lower{s}" in adev_df.columns:
-            yerr = np.vstack([adev - adev_df[f"lower{s}"].to_numpy(),
-                              adev_df[f"upper{s}"].to_numpy() - adev])
-        ax.errorbar(tau, adev, yerr=yerr, fmt="o", ms=3, color=color, capsize=2, lw=1,
+            yerr = k * np.vstack([adev - adev_df[f"lower{s}"].to_numpy(),
+                                  adev_df[f"upper{s}"].to_numpy() - adev])
+        ax.errorbar(tau, k * adev, yerr=yerr, fmt="o", ms=3, color=color, capsize=2, lw=1,
                     label=name or "ADEV")
         if name in fits:
-            ax.plot(dense, _model(fits[name], dense), "--", color=color, lw=1.2,
+            ax.plot(dense, k * _model(fits[name], dense), "--", color=color, lw=1.2,
                     label=f"fit {name}".strip())
             for term, entry in fits[name]["terms"].items():
                 if entry["coefficient"] > 0 and entry["share"] >= 0.05:   # terms that matter
-                    ax.plot(dense, _model(fits[name], dense, term), ":", color=color, lw=0.9,
-                            alpha=0.8)
+                    ax.plot(dense, k * _model(fits[name], dense, term), ":", color=color,
+                            lw=0.9, alpha=0.8)
                     if len(axes) == 1:
                         j = len(dense) // 2
-                        ax.annotate(term.replace("_", " "), (dense[j], _model(fits[name],
-                                    dense[j:j + 1], term)[0]), fontsize=7, color=color)
+                        ax.annotate(term.replace("_", " "), (dense[j], k * _model(
+                                    fits[name], dense[j:j + 1], term)[0]), fontsize=7,
+                                    color=color)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("cluster time τ [s]")
-    sensor = adev_df.attrs.get("sensor")
-    ax.set_ylabel(f"Allan deviation [{unit or _DATA_UNIT.get(sensor, '')}]")
+    ax.set_ylabel(f"Allan deviation [{unit or shown}]")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     if title:
@@ -594,21 +719,33 @@ def _select_columns(columns: Sequence[str] | str | None, kind: str) -> list[tupl
 
 
 def _save_figure(fig, path: str | os.PathLike) -> str:
-    """Write a figure atomically (temporary file in the same directory, then rename)."""
-    target = os.fspath(path)
-    directory = os.path.dirname(target) or "."
-    if not os.path.isdir(directory):
-        raise InputError(f"cannot write the plot: directory '{directory}' does not exist",
-                         file=target)
-    root, ext = os.path.splitext(target)
-    tmp = f"{root}.{os.getpid()}.tmp{ext or '.png'}"
-    try:
-        fig.savefig(tmp, dpi=120)
-        os.replace(tmp, target)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return target
+    """Write a figure atomically (:func:`strapdown.io.atomic.save_figure`: temporary
+    file in the same folder, then rename; a folder, a missing folder or an extension
+    other than .png/.pdf/.svg is an error naming ``--plot``)."""
+    from strapdown.io.atomic import save_figure
+    return save_figure(fig, path, dpi=120)
+
+
+#: Fewest samples of an Allan analysis with a fit: one decade of τ (1 to 10 samples
+#: per cluster) with 9 non-overlapping clusters at its long end.
+MIN_SAMPLES_FIT = 90
+#: Fewest samples of an Allan deviation without a fit (one cluster time).
+MIN_SAMPLES = 3
+
+
+def _check_length(name: str, imu, fit: bool) -> None:
+    """One-line error naming the file, its number of rows and the minimum needed."""
+    rows = len(imu.t)
+    used = rows - 1 if imu.kind == "increments" else rows
+    need = MIN_SAMPLES_FIT if fit else MIN_SAMPLES
+    if used < need:
+        extra = (f" ({used} increments: the first row's is not used)"
+                 if imu.kind == "increments" else "")
+        why = ("one decade of cluster times with 9 clusters at the longest" if fit
+               else "two clusters")
+        need_rows = need + (1 if imu.kind == "increments" else 0)
+        raise InputError(f"{rows} data rows{extra}; the Allan analysis needs at least "
+                         f"{need_rows} ({why})", file=name)
 
 
 def allan_from_file(path: str | os.PathLike, rate: float | None = None,
@@ -655,7 +792,11 @@ def allan_from_file(path: str | os.PathLike, rate: float | None = None,
                                "upper", "edf", "alpha", "n_clusters",
                                "rms_log_residual", "fit_tau_range"}},
              "fit": {sensor: {axis: {term: {"value", "unit", "catalogue",
-                                            "catalogue_unit", "tau_read", ...}}}}}
+                                            "catalogue_unit", "tau_read", ...}}}},
+             "warnings": [text, ...]}
+
+        ``warnings`` names every long-τ term dropped because the record is
+        too short to resolve it (:func:`fit_noise_terms`, module notes).
 
         ``column`` is the file's column name (``gyro_x`` or ``dtheta_x`` ...),
         ``sensor`` is ``gyro`` or ``accel``, ``axis`` ``x``, ``y`` or ``z``;
@@ -666,12 +807,14 @@ def allan_from_file(path: str | os.PathLike, rate: float | None = None,
     ------
     InputError
         From the reader (naming file, line, column), an unknown column, a
-        rate that is not positive, an unwritable plot path.
+        rate that is not positive, an unwritable plot path, fewer than
+        :data:`MIN_SAMPLES_FIT` samples (:data:`MIN_SAMPLES` with ``fit=False``).
     """
     from strapdown.io.load import ImuOptions, load_imu
 
     name = os.fspath(path)
     imu = load_imu(path, ImuOptions(axes=imu_axes, allow_gaps=allow_gaps))
+    _check_length(name, imu, fit)
     t = imu.t
     values = np.hstack((imu.gyro, imu.accel))
     if imu.kind == "increments":
@@ -690,7 +833,8 @@ def allan_from_file(path: str | os.PathLike, rate: float | None = None,
     result: dict[str, Any] = {
         "file": name, "kind": imu.kind, "imu_axes": imu.imu_axes, "n_samples": int(len(t)),
         "duration": float(len(t) / rate_used), "rate": rate_used, "rate_source": source,
-        "dt_spread": spread, "ci": ONE_SIGMA, "plot": None, "axes": {}, "fit": {}}
+        "dt_spread": spread, "ci": ONE_SIGMA, "plot": None, "axes": {}, "fit": {},
+        "warnings": []}
     groups: dict[str, list[tuple[str, int]]] = {}
     for col, i in chosen:
         groups.setdefault("gyro" if i < 3 else "accel", []).append((col, i))
@@ -714,6 +858,8 @@ def allan_from_file(path: str | os.PathLike, rate: float | None = None,
                 entry.update(rms_log_residual=f["rms_log_residual"],
                              fit_tau_range=f["tau_range"])
                 result["fit"].setdefault(sensor, {})[axis] = f["terms"]
+                result["warnings"] += [f"{os.path.basename(name)}: {col}: {w}"
+                                       for w in f["warnings"]]
             result["axes"][col] = entry
         frames.append((sensor, adev, fits or None))
     if plot is not None:
@@ -749,23 +895,16 @@ def write_noise_config(result: Mapping[str, Any], path: str | os.PathLike) -> di
     ValueError
         No fit or a sensor missing from ``result``.
     InputError
-        The directory of ``path`` does not exist.
+        ``path`` cannot be written (missing or read-only folder, a folder by that
+        name): the message names ``path``.
     """
     from strapdown.estimation.sensor_noise import noise_from_allan
 
+    from strapdown.io.atomic import atomic_path
+
     noise = noise_from_allan(result)
     target = os.fspath(path)
-    directory = os.path.dirname(target) or "."
-    if not os.path.isdir(directory):
-        raise InputError(f"cannot write the noise configuration: directory '{directory}' "
-                         "does not exist", file=target)
-    tmp = f"{target}.{os.getpid()}.tmp"
-    try:
-        with open(tmp, "w", encoding="utf-8") as fh:
-            fh.write(noise.to_toml())
-        os.replace(tmp, target)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    with atomic_path(target) as tmp:     # an OSError names ``path``, not the temporary file
+        tmp.write_text(noise.to_toml(), encoding="utf-8")
     return _json({"file": target, "table": noise.to_table(), "si": noise.config_kwargs(),
                   "source": noise.source, "notes": noise.notes})

@@ -110,8 +110,11 @@ def plot_budget(responses: Mapping[str, pd.DataFrame], path: str, quantity: str 
     ax.set_ylabel(f"variance of {quantity}")
     ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    from ..io.atomic import save_figure
+    try:
+        save_figure(fig, path, dpi=100)     # atomic; a bad path names --plot
+    finally:
+        plt.close(fig)
 
 
 def free_inertial_montecarlo(profile: Any, imu_errors: Any, n: int, rng: np.random.Generator,

@@ -107,8 +107,13 @@ class ErrorSources:
         """The sources of an :class:`strapdown.imu.ImuModel` this analysis represents.
 
         Per-axis values are reduced to their RMS over the axes. The turn-on bias
-        and the fixed bias give the random constant; an infinite-τ Gauss-Markov
-        driving noise adds to the random walk. Terms without a state here
+        and the fixed bias give the random constant,
+        ``σ_b² = rms(b_turn_on)² + rms(b_fixed)²``: a budget is the error of a
+        navigator that does not know the sensor's bias, and a fixed bias unknown
+        to it is an error of the same kind and size as a turn-on bias of that σ
+        (the filter's initial bias σ counts it the same way,
+        :mod:`strapdown.estimation.sensor_noise` eq. (5)); an infinite-τ
+        Gauss-Markov driving noise adds to the random walk. Terms without a state here
         (flicker bias instability, misalignment, g-sensitivity, quantization,
         bandwidth) are ignored: the analysis covers the dominant, Gaussian part.
         """
@@ -120,7 +125,8 @@ class ErrorSources:
             return float(np.hypot(rms(tr.random_walk), rms(gm)))
 
         g, a = model.gyro, model.accel
-        return cls(gyro_bias=rms(g.bias_turn_on), accel_bias=rms(a.bias_turn_on),
+        return cls(gyro_bias=float(np.hypot(rms(g.bias_turn_on), rms(g.bias))),
+                   accel_bias=float(np.hypot(rms(a.bias_turn_on), rms(a.bias))),
                    gyro_rw=rw(g), accel_rw=rw(a), arw=rms(g.white_noise),
                    vrw=rms(a.white_noise), gyro_scale=rms(g.scale_factor),
                    accel_scale=rms(a.scale_factor))
@@ -149,6 +155,8 @@ def _truth_arrays(profile_or_truth: Any, dt: float, duration: float | None
     pair ``(truth, increments)`` of a trajectory frame (degrees, as
     :meth:`Profile.trajectory`) and ideal IMU increments on the same times.
     """
+    if not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"covariance step dt must be > 0 s, got {float(dt)!r}")
     if isinstance(profile_or_truth, tuple):
         truth, inc = profile_or_truth
         t = truth.index.to_numpy(float)

@@ -19,8 +19,12 @@ def trajectory_errors(est: pd.DataFrame, truth: pd.DataFrame) -> pd.DataFrame:
     Both frames are trajectory frames (see :mod:`strapdown`) on the same time
     index (rows are matched by time; times missing from ``truth`` are an error).
     The position error is resolved in NED at the true point using the radii of
-    curvature; the attitude error is the small rotation ``q_nb_true* ⊗ q_nb_est``
-    resolved in NED (``err_roll_n ...``) and its angle ``att_err``.
+    curvature; the attitude error ``att_n, att_e, att_d`` is the rotation vector of
+    ``dq = q_nb_est ⊗ q_nb_true*`` (so that ``q_nb_est = dq ⊗ q_nb_true``: the small
+    rotation, resolved in NED, from the true to the estimated NED attitude, Groves'
+    ``δψ``) and ``att_err`` its angle. It is the *negative* of the phi angle of
+    :mod:`strapdown.estimation.error_model` (``C_est = (I - [phi x]) C_true``): compare
+    with a filter's attitude states as ``phi = -(att_n, att_e, att_d)``.
     """
     truth = truth.reindex(est.index)
     if truth.isna().any().any():

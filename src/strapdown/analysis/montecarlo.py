@@ -18,6 +18,12 @@ stray ``*.tmp`` files, ignored and overwritten) and ``resume=True`` runs only
 the missing ones; the results are written by the client so that a remote Dask
 cluster needs no shared file system.
 
+A call that fails with an exception (a bad option or scenario, a run that raises,
+a corrupt folder) leaves ``out_dir`` as it was (:class:`_OutputGuard`): the files it
+wrote are removed, the files it overwrote restored, a folder it created deleted.
+A killed or interrupted (``KeyboardInterrupt``) job keeps its complete run files,
+for ``resume=True``.
+
 Executors: ``"serial"``; ``"processes"`` (:class:`concurrent.futures.ProcessPoolExecutor`,
 all cores by default); ``"dask"`` (``distributed.Client(scheduler)`` for an
 address, else a ``LocalCluster`` of ``workers`` single-threaded worker
@@ -43,6 +49,8 @@ from __future__ import annotations
 
 import json
 import os
+import re
+import shutil
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -52,7 +60,9 @@ from typing import Any, Callable, Iterable
 import numpy as np
 import pandas as pd
 
-__all__ = ["MonteCarloResult", "run_montecarlo", "run_path", "read_run", "read_summary",
+from ..errors import InputError
+
+__all__ = ["MonteCarloRunError", "MonteCarloResult", "run_montecarlo", "run_path", "read_run", "read_summary",
            "ensemble_statistics", "run_seeds", "throughput", "EXECUTORS", "PERCENTILES"]
 
 EXECUTORS = ("serial", "processes", "dask")
@@ -62,6 +72,26 @@ _META_KEY = b"strapdown.montecarlo.summary"
 _MANIFEST = "montecarlo.json"
 
 RunFn = Callable[[np.random.SeedSequence], "tuple[dict[str, Any], pd.DataFrame]"]
+_RUN_NAME = re.compile(r"run_(\d+)\.parquet")
+_NOT_MC = "not a strapdown Monte Carlo folder"
+_CORRUPT = "corrupt run file; delete it or run without --resume"
+
+
+class MonteCarloRunError(RuntimeError):
+    """Run ``run`` of an ensemble raised (in process: the original exception is
+    ``__cause__``); picklable, so it crosses process and Dask boundaries."""
+
+    def __init__(self, message: str, run: int) -> None:
+        super().__init__(message)
+        self.run = int(run)
+
+    def __reduce__(self):
+        return type(self), (str(self), self.run)
+
+    @classmethod
+    def of(cls, run: int, exc: BaseException) -> "MonteCarloRunError":
+        text = " ".join(str(exc).splitlines()) or type(exc).__name__
+        return cls(f"Monte Carlo run {run} failed: {type(exc).__name__}: {text}", run)
 
 
 @dataclass
@@ -135,54 +165,160 @@ def _write_run(out_dir: Path, i: int, summary: dict[str, Any], epochs: pd.DataFr
 def read_run(out_dir: str | Path, i: int) -> tuple[dict[str, Any], pd.DataFrame]:
     """The summary and the per-epoch table of stored run ``i``."""
     _, pq = _pa()
-    table = pq.read_table(run_path(out_dir, i))
-    summary = json.loads(table.schema.metadata[_META_KEY])
+    path = run_path(out_dir, i)
+    try:
+        table = pq.read_table(path)
+        summary = json.loads(table.schema.metadata[_META_KEY])
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        if isinstance(exc, FileNotFoundError):
+            raise InputError("no such run file", file=str(path)) from None
+        raise InputError(_CORRUPT, file=str(path)) from None
     return summary, table.to_pandas()
 
 
 def _run_summary(path: Path) -> dict[str, Any]:
+    """The summary stored in a run file; InputError naming the file if it is not one."""
     _, pq = _pa()
-    return json.loads(pq.read_schema(path).metadata[_META_KEY])
+    try:
+        summary = json.loads(pq.read_schema(path).metadata[_META_KEY])
+    except (OSError, ValueError, KeyError, TypeError):
+        # pyarrow raises ArrowInvalid (a ValueError) or OSError on a truncated file,
+        # a missing schema metadata is a Parquet file of someone else
+        raise InputError(_CORRUPT, file=str(path)) from None
+    if not isinstance(summary, dict) or "run" not in summary:
+        raise InputError(_CORRUPT, file=str(path))
+    return summary
+
+
+def _run_files(out_dir: Path) -> dict[int, Path]:
+    """Run index to file of the stored runs; a ``run_*.parquet`` with another name is an
+    InputError naming it."""
+    out = {}
+    for p in sorted((Path(out_dir) / "runs").glob("run_*.parquet")):
+        m = _RUN_NAME.fullmatch(p.name)
+        if m is None:
+            raise InputError(f"{_NOT_MC}: expected run files named run_NNNNNN.parquet",
+                             file=str(p))
+        out[int(m.group(1))] = p
+    return out
 
 
 def read_summary(out_dir: str | Path) -> pd.DataFrame:
     """Per-run summaries of every stored run (``run`` column, sorted), from the run files."""
-    paths = sorted((Path(out_dir) / "runs").glob("run_*.parquet"))
-    rows = [_run_summary(p) for p in paths]
+    rows = [_run_summary(p) for p in _run_files(Path(out_dir)).values()]
     df = pd.DataFrame(rows)
     return df.sort_values("run").reset_index(drop=True) if len(df) else df
 
 
 def _stored_runs(out_dir: Path, n: int) -> set[int]:
+    """The stored runs below ``n``, each checked to be a readable run file."""
     done = set()
-    for p in (out_dir / "runs").glob("run_*.parquet"):
-        i = int(p.stem.split("_")[1])
+    for i, p in _run_files(out_dir).items():
         if i < n:
+            _run_summary(p)
             done.add(i)
     return done
 
 
+def _read_manifest(path: Path) -> dict[str, Any]:
+    try:
+        old = json.loads(path.read_text())
+    except (OSError, ValueError, UnicodeDecodeError):
+        raise InputError(f"{_NOT_MC} (expected a JSON object with n, seed, run_fn)",
+                         file=str(path)) from None
+    if not isinstance(old, dict) or not {"n", "seed", "run_fn"} <= set(old):
+        raise InputError(f"{_NOT_MC} (expected a JSON object with n, seed, run_fn)",
+                         file=str(path))
+    return old
+
+
 def _check_manifest(out_dir: Path, manifest: dict[str, Any], resume: bool) -> None:
+    """Check the stored manifest against this ensemble (read only: nothing is written)."""
     path = out_dir / _MANIFEST
     if path.exists():
-        old = json.loads(path.read_text())
-        same = {k: old.get(k) for k in ("seed", "run_fn")} == \
-            {k: manifest.get(k) for k in ("seed", "run_fn")}
-        if resume and not same:
-            raise ValueError(f"{out_dir}: cannot resume, the stored ensemble has seed "
-                             f"{old.get('seed')} / run {old.get('run_fn')!r}, not "
-                             f"{manifest['seed']} / {manifest['run_fn']!r}")
-    elif resume and any((out_dir / "runs").glob("run_*.parquet")):
-        raise ValueError(f"{out_dir}: run files without {_MANIFEST}; cannot resume")
+        old = _read_manifest(path) if resume else None
+        if resume:
+            same = {k: old.get(k) for k in ("seed", "run_fn")} == \
+                {k: manifest.get(k) for k in ("seed", "run_fn")}
+            if not same:
+                raise InputError(f"cannot resume, the stored ensemble has seed "
+                                 f"{old.get('seed')} / run {old.get('run_fn')!r}, not "
+                                 f"{manifest['seed']} / {manifest['run_fn']!r}", file=str(path))
+    elif resume and (out_dir / "runs").is_dir() and any((out_dir / "runs").glob("run_*.parquet")):
+        raise InputError(f"missing; run files without {_MANIFEST} are {_NOT_MC}, cannot resume",
+                         file=str(path))
+
+
+def _write_manifest(out_dir: Path, manifest: dict[str, Any]) -> None:
+    path = out_dir / _MANIFEST
     tmp = path.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(manifest, indent=1, default=_json_default))
     os.replace(tmp, path)
 
 
+class _OutputGuard:
+    """Undo the file changes of a failed call in an output folder.
+
+    Records whether the folder existed and which entries it held; files about to
+    be overwritten are kept (small top-level files in memory, run files renamed to
+    ``*.bak``). :meth:`rollback` (on an exception) removes every new entry and puts
+    the kept files back; :meth:`commit` drops the kept copies.
+    """
+
+    def __init__(self, out_dir: Path) -> None:
+        self.out_dir = out_dir
+        self.existed = out_dir.exists()
+        self.runs_existed = (out_dir / "runs").exists()
+        self.before = self._entries() if self.existed else set()
+        self.saved: dict[Path, bytes] = {}
+        self.moved: list[tuple[Path, Path]] = []
+
+    def _entries(self) -> set[Path]:
+        out = set(self.out_dir.iterdir())
+        if (self.out_dir / "runs").is_dir():
+            out |= set((self.out_dir / "runs").iterdir())
+        return out
+
+    def keep(self, path: Path) -> None:
+        """Remember the content of a (small) file this call will overwrite."""
+        if path.is_file() and path not in self.saved:
+            self.saved[path] = path.read_bytes()
+
+    def set_aside(self, path: Path) -> None:
+        """Move an existing run file out of the way (restored on rollback)."""
+        if path.is_file():
+            bak = path.with_name(path.name + f".{os.getpid()}.bak")
+            os.replace(path, bak)
+            self.moved.append((path, bak))
+
+    def commit(self) -> None:
+        for _, bak in self.moved:
+            bak.unlink(missing_ok=True)
+
+    def rollback(self) -> None:
+        if not self.existed:
+            shutil.rmtree(self.out_dir, ignore_errors=True)
+            return
+        for path, bak in self.moved:      # first: the set-aside copies are new entries too
+            os.replace(bak, path)
+        for p in self._entries() - self.before:
+            if p.is_dir():
+                shutil.rmtree(p, ignore_errors=True)
+            else:
+                p.unlink(missing_ok=True)
+        for path, data in self.saved.items():
+            path.write_bytes(data)
+        if not self.runs_existed:
+            shutil.rmtree(self.out_dir / "runs", ignore_errors=True)
+
+
 def _call(run_fn: RunFn, i: int, ss: np.random.SeedSequence
           ) -> tuple[int, dict[str, Any], pd.DataFrame]:
     """Worker task (module level, so picklable): one run with its own seed."""
-    summary, epochs = run_fn(ss)
+    try:
+        summary, epochs = run_fn(ss)
+    except Exception as exc:      # the run's index travels with its error
+        raise MonteCarloRunError.of(i, exc) from exc
     return i, summary, epochs
 
 
@@ -254,7 +390,9 @@ def _results_dask(run_fn, todo, seeds, workers, scheduler) -> Iterable:
 def run_montecarlo(run_fn: RunFn, n: int, seed: int, out_dir: str | Path,
                    executor: str = "serial", workers: int | None = None,
                    scheduler: str | None = None, resume: bool = False,
-                   progress: bool = True) -> MonteCarloResult:
+                   progress: bool = True,
+                   finish: Callable[[MonteCarloResult], None] | None = None,
+                   keep: tuple[str, ...] = ()) -> MonteCarloResult:
     """Run ``n`` independent runs of ``run_fn`` and stream the results to ``out_dir``.
 
     Parameters
@@ -279,28 +417,79 @@ def run_montecarlo(run_fn: RunFn, n: int, seed: int, out_dir: str | Path,
         Without it, existing run files are recomputed and overwritten.
     progress
         Show a rich progress bar (stderr).
+    finish
+        Called with the result after the summary is written, inside the guard: a
+        failure there rolls the folder back too (the caller's derived files).
+    keep
+        Names of the top-level files ``finish`` overwrites (restored on a failure).
 
     Returns
     -------
     MonteCarloResult
+
+    Raises
+    ------
+    InputError
+        ``resume`` on a folder that is not a Monte Carlo folder of this ensemble
+        (naming ``montecarlo.json``) or with a corrupt run file (naming it).
+    MonteCarloRunError
+        A run raised; the folder is left as it was before the call.
     """
     tic = time.perf_counter()
     if scheduler is not None:
         executor = "dask"
     if executor not in EXECUTORS:
         raise ValueError(f"executor must be one of {EXECUTORS}, not {executor!r}")
-    if int(n) < 1:
-        raise ValueError("n must be >= 1")
+    if isinstance(n, bool) or int(n) != n or int(n) < 1:
+        raise ValueError(f"n must be a whole number >= 1, got {n!r}")
+    if workers is not None and (isinstance(workers, bool) or int(workers) != workers
+                                or int(workers) < 1):
+        raise ValueError(f"workers must be a whole number >= 1, got {workers!r}")
     if executor == "dask":
         _import_distributed()       # fail before any file is written
+    _pa()
     n = int(n)
     out_dir = Path(out_dir)
-    (out_dir / "runs").mkdir(parents=True, exist_ok=True)
-    _pa()
-    _check_manifest(out_dir, {"n": n, "seed": int(seed), "run_fn": _describe(run_fn)}, resume)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError("exists and is not a folder; expected an output folder",
+                         file=str(out_dir))
+    manifest = {"n": n, "seed": int(seed), "run_fn": _describe(run_fn)}
+    # every check before the first write: a refused call leaves the folder as it was
+    _check_manifest(out_dir, manifest, resume)
+    done = _stored_runs(out_dir, n) if resume and out_dir.is_dir() else set()
     seeds = run_seeds(seed, n)
-    done = _stored_runs(out_dir, n) if resume else set()
     todo = [i for i in range(n) if i not in done]
+    guard = _OutputGuard(out_dir)
+    try:
+        (out_dir / "runs").mkdir(parents=True, exist_ok=True)
+        for name in (_MANIFEST, "summary.parquet", *keep):
+            guard.keep(out_dir / name)
+        for i in todo:
+            guard.set_aside(run_path(out_dir, i))
+        _write_manifest(out_dir, manifest)
+        executed = _execute(run_fn, todo, seeds, executor, workers, scheduler, out_dir,
+                            progress, n, len(done))
+        summary = read_summary(out_dir)
+        summary = summary.loc[summary["run"] < n].reset_index(drop=True)
+        pa, pq = _pa()
+        pq.write_table(pa.Table.from_pandas(summary, preserve_index=False),
+                       out_dir / "summary.parquet.tmp")
+        os.replace(out_dir / "summary.parquet.tmp", out_dir / "summary.parquet")
+        result = MonteCarloResult(out_dir, summary, n, int(seed), sorted(executed),
+                                  sorted(done), 0.0)
+        if finish is not None:
+            finish(result)
+    except Exception:
+        guard.rollback()
+        raise
+    guard.commit()
+    result.seconds = time.perf_counter() - tic
+    return result
+
+
+def _execute(run_fn, todo, seeds, executor, workers, scheduler, out_dir, progress, n,
+             n_done) -> list[int]:
+    """Compute the runs ``todo`` and write each as it finishes; the runs written."""
     if executor == "serial":
         results = _results_serial(run_fn, todo, seeds)
     elif executor == "processes":
@@ -317,7 +506,7 @@ def run_montecarlo(run_fn: RunFn, n: int, seed: int, out_dir: str | Path,
                        TimeElapsedColumn(), TimeRemainingColumn(),
                        console=Console(stderr=True))
         bar.start()
-        task = bar.add_task("runs", total=n, completed=len(done))
+        task = bar.add_task("runs", total=n, completed=n_done)
     try:
         for i, summary, epochs in results:
             _write_run(out_dir, i, summary, epochs)
@@ -327,13 +516,7 @@ def run_montecarlo(run_fn: RunFn, n: int, seed: int, out_dir: str | Path,
     finally:
         if bar is not None:
             bar.stop()
-    summary = read_summary(out_dir)
-    summary = summary.loc[summary["run"] < n].reset_index(drop=True)
-    _pa()[1].write_table(_pa()[0].Table.from_pandas(summary, preserve_index=False),
-                         out_dir / "summary.parquet.tmp")
-    os.replace(out_dir / "summary.parquet.tmp", out_dir / "summary.parquet")
-    return MonteCarloResult(out_dir, summary, n, int(seed), sorted(executed), sorted(done),
-                            time.perf_counter() - tic)
+    return executed
 
 
 def ensemble_statistics(out_dir: str | Path, columns: list[str] | None = None

@@ -44,7 +44,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..config import ConfigError, parse_quantity
+from ..config import ConfigError, parse_quantity, read_toml
+from ..io.atomic import atomic_path
 
 __all__ = ["TriadCalibration", "ImuCalibration", "PARAMETER_NAMES", "load_calibration",
            "save_calibration"]
@@ -260,23 +261,15 @@ def save_calibration(cal: ImuCalibration, path: str | Path) -> Path:
         if tr is not None:
             emit(name, tr.to_table())
     p = Path(path)
-    tmp = p.with_name(p.name + ".tmp")
-    tmp.write_text("\n".join(lines), encoding="utf-8")
-    tmp.replace(p)
+    with atomic_path(p) as tmp:     # an OSError names ``path``, never the temporary file
+        tmp.write_text("\n".join(lines), encoding="utf-8")
     return p
 
 
 def load_calibration(path: str | Path) -> ImuCalibration:
     """Read a calibration TOML file (module notes); errors name the file and key."""
-    import tomllib
     src = str(path)
-    try:
-        with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
-    except OSError as exc:
-        raise ConfigError(f"cannot read: {exc.strerror}", file=src) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"not valid TOML: {exc}", file=src) from None
+    doc, _ = read_toml(path)        # missing, unreadable, not UTF-8, bad TOML: names the file
     for key in doc:
         if key not in ("gyro", "accel", "info"):
             raise ConfigError("unknown table; expected [gyro], [accel], [info]", file=src,

@@ -77,7 +77,6 @@ import math
 import os
 import re
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -216,13 +215,11 @@ def read_segments(path: str | os.PathLike) -> list[Segment]:
         ranges -- naming the file and the segment. Ranges against the data are
         checked by :func:`validate_segments`.
     """
+    from ..config import read_text
+
     src = os.fspath(path)
     try:
-        doc = json.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError("file not found", file=src) from None
-    except OSError as exc:
-        raise InputError(f"cannot read: {exc.strerror or exc}", file=src) from None
+        doc = json.loads(read_text(path, "a JSON segments file"))
     except json.JSONDecodeError as exc:
         raise InputError(f"not valid JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})",
                          file=src) from None
@@ -379,6 +376,7 @@ def validate_segments(segments: list[Segment], imu: ImuData, *, source: str | No
                              f"{as_.round(3).tolist()} m/s^2 (limit {lim_a:.3g}); it turns "
                              f"by {turn:.3g} deg -- wrong segment bounds, or a hand-held "
                              "pose (set --static-gyro-limit / --static-accel-limit)")
+    _check_static_rates(statics, imu, lim_g, source)
     if bias is None:
         bias = (np.mean([imu.gyro[s.start:s.stop].mean(axis=0) for s in statics], axis=0)
                 if statics else np.zeros(3))
@@ -409,6 +407,40 @@ def validate_segments(segments: list[Segment], imu: ImuData, *, source: str | No
                              f"{math.degrees(s.angle):g}: the turn direction (or the sign of "
                              "the gyro axis) is the other way")
         s.extra["integrated_deg"] = ang
+
+
+def _check_static_rates(statics: list[Segment], imu: ImuData, limit: float,
+                        source: str | None) -> None:
+    """Raise on a static segment that is really a turn at a constant rate.
+
+    A constant rate has no scatter, so the scatter test passes such a segment; its
+    mean rate, however, is the bias plus the turn rate, where every true static reads
+    the bias ``b`` (plus the Earth rate, < 15 deg/h, and the g-sensitivity, ~0.1 deg/s/g
+    for a MEMS): the mean rates ``m_i`` of the statics agree within ``limit``. With
+    three statics or more, the one farthest from the component-wise median ``m_med``
+    fails when ``max_axis |m_i - m_med| > limit`` -- named here instead of spoiling the
+    bias removed from the rotations that follow (where it showed as an off-axis turn
+    of the next rotation segment).
+    """
+    if len(statics) < 3:
+        return
+    means = np.array([imu.gyro[s.start:s.stop].mean(axis=0) for s in statics])
+    ref = np.median(means, axis=0)
+    dev = np.abs(means - ref).max(axis=1)
+    worst = int(np.argmax(dev))
+    if dev[worst] <= limit:
+        return
+    s = statics[worst]
+    dt = _interval(imu)
+    turn = np.degrees((means[worst] - ref) * s.n * dt)
+    ax = int(np.argmax(np.abs(turn)))
+    raise _seg_error(source, s.name, "static segment turns at a constant rate: mean rate "
+                     f"{np.degrees(means[worst]).round(3).tolist()} deg/s, "
+                     f"{math.degrees(float(dev[worst])):.3g} deg/s from the median of the "
+                     f"statics {np.degrees(ref).round(3).tolist()} deg/s (the gyro bias; "
+                     f"limit {math.degrees(limit):.3g} deg/s); it turns by {float(turn[ax]):.3g} deg "
+                     f"about {_AXES[ax]} in {s.n * dt:.3g} s -- wrong segment bounds, or a "
+                     "rate-table dwell (kind 'rate')")
 
 
 def _interval(imu: ImuData) -> float:

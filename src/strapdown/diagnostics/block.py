@@ -35,9 +35,7 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
 from collections.abc import Mapping
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -311,9 +309,9 @@ class RedundantBlock:
             if self.name != "custom":
                 table["name"] = self.name
         if self.sigma_gyro is not None:
-            table["sigma_gyro"] = f"{self.sigma_gyro!r} rad/s"
+            table["sigma_gyro"] = f"{float(self.sigma_gyro)!r} rad/s"
         if self.sigma_accel is not None:
-            table["sigma_accel"] = f"{self.sigma_accel!r} m/s**2"
+            table["sigma_accel"] = f"{float(self.sigma_accel)!r} m/s**2"
         return table
 
     @classmethod
@@ -357,10 +355,10 @@ BLOCK_SCHEMA: dict[str, Any] = {
     "axes": Spec(type=list, default=None, items=Spec(type=list, length=3, items=Spec(type=float)),
                  doc="sensor axes, rows [x, y, z] in body FRD"),
     "name": Spec(type=str, default=None, doc="label of a custom block"),
-    "sigma_gyro": Spec(unit="rad/s", default=None, min=0.0,
-                       doc="gyro white noise sigma per sample"),
-    "sigma_accel": Spec(unit="m/s**2", default=None, min=0.0,
-                        doc="accelerometer white noise sigma per sample"),
+    "sigma_gyro": Spec(unit="rad/s", default=None, min=0.0, exclusive_min=True,
+                       doc="gyro white noise sigma per sample (> 0)"),
+    "sigma_accel": Spec(unit="m/s**2", default=None, min=0.0, exclusive_min=True,
+                        doc="accelerometer white noise sigma per sample (> 0)"),
 }
 
 
@@ -395,24 +393,14 @@ def load_block(path: str | os.PathLike) -> RedundantBlock:
         Naming the file, the line and the key (``block``, ``block.axes`` ...).
     """
     name = os.fspath(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError("configuration file not found", file=name) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"cannot read configuration file: {exc}", file=name) from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"invalid TOML: {exc}", file=name) from None
+    data, text = _config.read_toml(path)
     if "block" not in data:
         raise ConfigError("missing table [block] (preset = \"cone6\" or axes = [[x, y, z], ...])",
                           file=name, key="block")
     try:
         return RedundantBlock.from_table(data["block"], name)
     except ConfigError as exc:
-        if exc.row is None and exc.key:
-            raise ConfigError(exc.message, file=exc.file,
-                              row=_config._line_of(exc.key, _config.key_lines(text)),
-                              key=exc.key) from None
-        raise
+        located = _config.locate(exc, text)
+        if located is exc:
+            raise
+        raise located from None

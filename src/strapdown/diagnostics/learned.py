@@ -574,12 +574,15 @@ class LearnedDetector:
         self._check_ready()
         path = Path(path)
         header = self._header()
-        path.with_name(path.name + ".json").write_text(json.dumps(header.__dict__, indent=2))
         payload = {"header": header.__dict__, "pipeline": self.pipeline,
                    "val_scores": self._val_scores, "alpha": self.alpha,
                    "max_iter": self.max_iter, "random_state": self.random_state,
                    "isolation_confidence": self.isolation_confidence}
-        with open(path, "wb") as fh:
+        from strapdown.io.atomic import atomic_path
+        # temporary files renamed when complete; an OSError names the target
+        with atomic_path(path.with_name(path.name + ".json")) as tmp:
+            tmp.write_text(json.dumps(header.__dict__, indent=2), encoding="utf-8")
+        with atomic_path(path) as tmp, open(tmp, "wb") as fh:
             pickle.dump(payload, fh, protocol=pickle.HIGHEST_PROTOCOL)
         return path
 
@@ -599,7 +602,7 @@ class LearnedDetector:
         """
         path = Path(path)
         hpath = path.with_name(path.name + ".json")
-        header = json.loads(hpath.read_text()) if hpath.exists() else None
+        header = _read_header(hpath) if hpath.exists() else None
         if header is None:
             with open(path, "rb") as fh:
                 header = pickle.load(fh)["header"]
@@ -622,6 +625,29 @@ class LearnedDetector:
         det._val_scores = payload["val_scores"]
         det.threshold = float(h["threshold"])
         return det
+
+
+def _read_header(path: Path) -> dict[str, Any]:
+    """The JSON header written beside a model file by :meth:`LearnedDetector.save`.
+
+    Raises
+    ------
+    strapdown.config.ConfigError
+        Unreadable or non-UTF-8 file, invalid JSON, or not a JSON object (naming the
+        file and, for a syntax error, the line).
+    """
+    from strapdown.config import ConfigError, read_text
+    text = read_text(path, "a JSON file")
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ConfigError(f"invalid JSON: {exc.msg} (column {exc.colno}); expected the "
+                          "header written with the model", file=str(path),
+                          row=exc.lineno) from None
+    if not isinstance(doc, dict):
+        raise ConfigError(f"expected a JSON object (the model header), found "
+                          f"{type(doc).__name__}", file=str(path))
+    return doc
 
 
 def _check_header(header: Mapping[str, Any], block: RedundantBlock) -> None:

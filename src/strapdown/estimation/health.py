@@ -59,8 +59,9 @@ Verdict (:meth:`HealthMonitor.summary`)
 ----------------------------------------
 ``failed`` when a reset loop occurred (``loop_resets`` resets within
 ``loop_time``), when most absolute fixes were rejected (``> fail_fraction``
-overall or in the final ``end_window`` updates of an aid), or when the final
-position σ is non-finite; ``degraded`` when more than ``degraded_fraction`` of
+overall or in the final ``end_window`` updates of an aid), when the run has
+absolute aids (``absolute_aids``) but not one of their updates reached the gate,
+or when the final position σ is non-finite; ``degraded`` when more than ``degraded_fraction`` of
 an aid's updates were rejected or its windowed NIS is above its χ² bound in
 more than ``nis_fail_windows`` of the windows (an overconfident filter; windows
 below the lower bound — a pessimistic filter — are reported, not judged);
@@ -80,7 +81,7 @@ import numpy as np
 
 from .filters import chi2_ppf
 
-__all__ = ["HealthConfig", "HealthMonitor", "HealthEvent", "ABSOLUTE_AIDS",
+__all__ = ["HealthConfig", "HealthMonitor", "HealthEvent", "InnovationDigest", "ABSOLUTE_AIDS",
            "inflation_factor", "inflate_covariance", "reset_covariance",
            "heading_error_from_increments"]
 
@@ -284,7 +285,8 @@ class HealthMonitor:
         """The health report of a run (JSON-friendly; see the module notes).
 
         ``innovations``: the ``innovations`` frame of the run (``type``,
-        ``accepted``, ``nis``, ``nu_*``, ``nnu_*``); ``final_sigma``: the last
+        ``accepted``, ``nis``, ``nu_*``, ``nnu_*``) or its :class:`InnovationDigest`
+        (the same report); ``final_sigma``: the last
         posterior σ by state name (SI); ``nis_test``: judge the windowed NIS (False
         for the set-membership filter, whose ``S`` is a bound, not a covariance).
         """
@@ -293,12 +295,10 @@ class HealthMonitor:
         reasons: list[str] = []
         degraded: list[str] = []
         largest = None
-        for typ in sorted(set(innovations["type"])) if len(innovations) else []:
-            sel = innovations[innovations["type"] == typ]
-            acc = sel["accepted"].to_numpy(bool)
-            nis = sel["nis"].to_numpy(float)
-            nnu = sel[["nnu_1", "nnu_2", "nnu_3"]].to_numpy(float)
-            m = np.sum(np.isfinite(nnu), axis=1)
+        digest = innovations if isinstance(innovations, InnovationDigest) else \
+            InnovationDigest.of_frame(innovations)
+        for typ in digest.types():
+            acc, nis, m, big = digest.columns(typ)
             frac = float(1.0 - acc.mean()) if len(acc) else 0.0
             tail = acc[-cfg.end_window:]
             frac_end = float(1.0 - tail.mean()) if len(tail) else 0.0
@@ -319,15 +319,8 @@ class HealthMonitor:
                     "nis_windows": nwin, "nis_windows_outside": outside,
                     "nis_windows_above": above}
             aids[typ] = info
-            if len(nnu):
-                absn = np.nan_to_num(np.abs(nnu), nan=0.0).max(axis=1)
-                k = int(np.argmax(absn))
-                if largest is None or absn[k] > largest["normalized"]:
-                    row = sel.iloc[k]
-                    largest = {"t": float(row["t"]), "type": typ, "normalized": float(absn[k]),
-                               "innovation": [float(row[f"nu_{c}"]) for c in (1, 2, 3)
-                                              if math.isfinite(float(row[f"nu_{c}"]))],
-                               "accepted": bool(row["accepted"])}
+            if big is not None and (largest is None or big["normalized"] > largest["normalized"]):
+                largest = dict(big, type=typ)
             if typ in ABSOLUTE_AIDS and (frac > cfg.fail_fraction
                                          or frac_end > cfg.fail_fraction):
                 reasons.append(f"{typ}: {frac:.0%} of {len(acc)} updates rejected "
@@ -340,6 +333,10 @@ class HealthMonitor:
                                 "is overconfident)")
         if self.reset_loop:
             reasons.append(f"reset loop: {cfg.loop_resets} resets within {cfg.loop_time:g} s")
+        if self.absolute_aids and not any(typ in ABSOLUTE_AIDS for typ in aids):
+            # fixes were given but none reached the gate: nothing checked the INS
+            reasons.append("no update of an absolute aid (GNSS position/velocity, baro) "
+                           "reached the filter: the run is free-inertial")
         pos = [final_sigma.get(k, math.nan) for k in ("pos_n", "pos_e", "pos_d")]
         if final_sigma and not all(math.isfinite(v) for v in pos):
             reasons.append("final position sigma is not finite")
@@ -350,6 +347,72 @@ class HealthMonitor:
                 "inflations": int(sum(e.action == "inflate" for e in self.events)),
                 "resets": int(resets), "aids": aids, "largest_innovation": largest,
                 "final_sigma": {k: float(v) for k, v in final_sigma.items()}}
+
+
+class InnovationDigest:
+    """What :meth:`HealthMonitor.summary` needs of the innovations, per aid, in compact
+    form: the gate outcome (bool), the NIS (float64), the dimension ``m`` (int8, the
+    finite ``nnu`` components) of every update, and the largest normalised innovation
+    so far (``max_c |nu_c / s_c|``, NaN as 0; the first of equal ones) with its ``t``,
+    ``nu`` and outcome -- 10 bytes an update instead of the 15 columns of the
+    ``innovations`` frame, so a streamed run need not keep the frame.
+
+    :meth:`add` takes the rows in time order, in any number of pieces; the summary
+    of the pieces is that of the whole frame.
+    """
+
+    def __init__(self) -> None:
+        self._parts: dict[str, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
+        self._big: dict[str, dict[str, Any]] = {}
+
+    @classmethod
+    def of_frame(cls, innovations) -> InnovationDigest:
+        """The digest of an ``innovations`` frame (``type, t, accepted, nis, nu_*,
+        nnu_*``)."""
+        d = cls()
+        if len(innovations):
+            d.add(innovations["type"].to_numpy(), innovations["t"].to_numpy(float),
+                  innovations["accepted"].to_numpy(bool), innovations["nis"].to_numpy(float),
+                  innovations[["nu_1", "nu_2", "nu_3"]].to_numpy(float),
+                  innovations[["nnu_1", "nnu_2", "nnu_3"]].to_numpy(float))
+        return d
+
+    def add(self, types, t, accepted, nis, nu, nnu) -> None:
+        """Append updates: ``types`` (aid names), ``t``, ``accepted``, ``nis``, ``nu``
+        and ``nnu = nu / s`` (``(k, 3)``, NaN-padded)."""
+        types = np.asarray(types, dtype=object)
+        for typ in sorted(set(types.tolist())):
+            sel = types == typ
+            nn = nnu[sel]
+            m = np.sum(np.isfinite(nn), axis=1).astype(np.int8)
+            self._parts.setdefault(typ, []).append(
+                (np.asarray(accepted[sel], dtype=bool), np.asarray(nis[sel], dtype=float), m))
+            if len(nn):
+                absn = np.nan_to_num(np.abs(nn), nan=0.0).max(axis=1)
+                k = int(np.argmax(absn))
+                old = self._big.get(typ)
+                if old is None or absn[k] > old["normalized"]:
+                    row_nu = nu[sel][k]
+                    self._big[typ] = {"t": float(t[sel][k]), "normalized": float(absn[k]),
+                                      "innovation": [float(v) for v in row_nu
+                                                     if math.isfinite(float(v))],
+                                      "accepted": bool(accepted[sel][k])}
+
+    def types(self) -> list[str]:
+        """The aids seen, sorted."""
+        return sorted(self._parts)
+
+    def columns(self, typ: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict | None]:
+        """``accepted, nis, m`` of every update of ``typ`` and its largest innovation
+        (``t, normalized, innovation, accepted``; None if it had no update)."""
+        parts = self._parts.get(typ, [])
+        cols = tuple(np.concatenate([p[i] for p in parts]) if parts else
+                     np.empty(0, dt) for i, dt in enumerate((bool, float, np.int8)))
+        big = self._big.get(typ)
+        return (*cols, None if big is None else {"t": big["t"], "type": typ,
+                                                  "normalized": big["normalized"],
+                                                  "innovation": list(big["innovation"]),
+                                                  "accepted": big["accepted"]})
 
 
 # ----------------------------------------------------------------------------- recovery math

@@ -90,7 +90,7 @@ from .health import HealthConfig
 from .pipeline import IntegrationRun, extrapolate
 
 __all__ = ["IntegrationConfig", "IntegrationResult", "IntegrationHealthWarning", "integrate",
-           "STATE_NAMES"]
+           "integrate_stream", "STATE_NAMES"]
 
 
 class IntegrationHealthWarning(UserWarning):
@@ -493,28 +493,131 @@ def integrate(imu: Any, gnss: pd.DataFrame | None, pva0: Any,
     return _result(run, cfg, caught, tic)
 
 
+def integrate_stream(chunks: Any, gnss: pd.DataFrame | None, pva0: Any,
+                     config: IntegrationConfig | None = None, *, dt_imu: float,
+                     t_end: float, sink: Any, baro: pd.DataFrame | None = None,
+                     odometer: pd.DataFrame | None = None, zupt: pd.DataFrame | None = None,
+                     progress: Any = None, n_total: int | None = None,
+                     on_chunk: Any = None) -> IntegrationResult:
+    """:func:`integrate` over an IMU record that comes in chunks (peak memory
+    independent of its length).
+
+    ``chunks``: an iterable of ``(t, dtheta, dv)`` pieces of the record (checked by
+    their reader: finite, ``t`` strictly increasing across pieces). ``dt_imu``: the
+    IMU interval of the covariance intervals (:func:`integrate` takes the median over
+    the whole record); ``t_end``: the time of the last sample (the aids must lie in
+    ``[t[0], t_end]``). ``sink(rows)`` receives the navigator's output rows
+    (:meth:`Navigator.process_arrays` form) as they are made, instead of
+    :attr:`IntegrationResult.trajectory` (left empty); ``on_chunk(run, final)`` is
+    called after each chunk (the per-epoch stores of the run, e.g. ``run.ep_rows``, a
+    :class:`~strapdown.estimation.pipeline.RowStore`,
+    have grown) and once at the end with ``final=True``. With the same ``dt_imu``
+    every number is that of :func:`integrate` on the whole record, whatever the
+    chunks. An ``on_chunk`` that calls :func:`take_epochs` keeps the memory flat:
+    the result's per-epoch frames then hold only the rows not taken, its ``health``
+    and ``diagnostics`` are those of the whole run.
+    """
+    tic = _time.perf_counter()
+    cfg = config or IntegrationConfig()
+    it = iter(chunks)
+    t, gyro, accel = next(it)
+    sig0 = cfg.initial_sigma()
+    smf_scale = _smf_scale(cfg, len(sig0)) if cfg.filter == "set-membership" else 1.0
+    filt = make_filter(cfg.filter, np.diag(sig0 ** 2), gate_probability=cfg.gate_probability,
+                       smf_scale=smf_scale, adaptive_window=cfg.adaptive_window,
+                       engine=cfg.engine)
+    run = IntegrationRun(cfg, t, gyro, accel, pva0, filt, smf_scale, gnss=gnss, baro=baro,
+                         odometer=odometer, zupt=zupt, dt_imu=dt_imu, t_end=t_end, sink=sink)
+    run.progress = progress
+    if n_total is not None:
+        run.n_total = int(n_total)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", RuntimeWarning)
+        run.feed(t[1:], gyro[1:], accel[1:])
+        if on_chunk is not None:
+            on_chunk(run, False)
+        for t, gyro, accel in it:
+            run.feed(t, gyro, accel)
+            if on_chunk is not None:
+                on_chunk(run, False)
+        run.finish()
+        if on_chunk is not None:
+            on_chunk(run, True)
+    return _result(run, cfg, caught, tic)
+
+
+def take_epochs(run: IntegrationRun) -> dict[str, Any]:
+    """The per-epoch results made since the last call, removed from ``run`` (for a
+    streamed run whose memory must not grow with the record: call it from the
+    ``on_chunk`` of :func:`integrate_stream`, after the epoch rows were used).
+
+    Returns ``epochs`` (the corrected navigator rows, ``(k, 11)``: ``t``, position,
+    velocity, ``q_nb``, before the roll/pitch/heading columns), and the frames
+    ``sigma`` (index ``t``), ``sensor_errors`` (index ``t``), ``innovations`` and
+    ``rejected`` of those epochs -- each the rows the :class:`IntegrationResult` frame
+    of the whole run has there, so the pieces concatenated are that frame. The run
+    keeps an :class:`~strapdown.estimation.health.InnovationDigest` of the
+    innovations, the last posterior variances and the counts, from which
+    :func:`integrate_stream` makes the same ``health``, ``diagnostics`` and
+    ``timing``; its result frames then hold only the rows not taken.
+    """
+    from .health import InnovationDigest
+    names = state_names(run.model)
+    n = run.n
+    if run.digest is None:
+        run.digest = InnovationDigest()
+    ep = run.ep_rows.take()
+    t_ep = pd.Index(ep[:, 0].copy(), name="t")
+    var = run.cov_rows.take()
+    if run.keep_cov:
+        var = np.diagonal(var.reshape(-1, n, n), axis1=1, axis2=2).copy()
+    if len(var):
+        run.var_last = var[-1].copy()
+    sig_df = pd.DataFrame(np.sqrt(var, out=var), columns=names, index=t_ep, copy=False)
+    sens_df = pd.DataFrame(run.sens_rows.take(), columns=names[9:], index=t_ep.copy(),
+                           copy=False)
+    values, aids = run.innov.take(), run.innov_aid
+    run.innov_aid = []
+    run.digest.add(aids, values[:, 0], values[:, 2] != 0.0, values[:, 3], values[:, 5:8],
+                   values[:, 11:14])
+    innov_df = _innovations_frame(values, aids)
+    rej_df = pd.DataFrame(run.rejected, columns=list(REJECTED_COLUMNS))
+    run.rejected = []
+    for key, k in (("epochs", len(ep)), ("updates", len(innov_df)), ("rejected", len(rej_df))):
+        run.n_taken[key] += k
+    return {"epochs": ep, "sigma": sig_df, "sensor_errors": sens_df,
+            "innovations": innov_df, "rejected": rej_df}
+
+
 def _result(run: IntegrationRun, cfg: IntegrationConfig, caught: list, tic: float
             ) -> IntegrationResult:
-    """The frames of an :class:`IntegrationResult` from a finished run."""
+    """The frames of an :class:`IntegrationResult` from a finished run (of a run
+    drained by :func:`take_epochs`: the rows not taken, the health of all)."""
     model, n, filt = run.model, run.n, run.filt
     names = state_names(model)
+    if run.digest is not None:
+        return _result_drained(run, cfg, caught, tic, names)
     traj = trajectory_frame(np.vstack(run.traj_parts) if run.traj_parts
                             else np.empty((0, 14)))
-    ep = np.array(run.ep_rows).reshape(-1, 11)
+    ep = run.ep_rows.take()          # the stores are emptied as the frames are made
     rph = np.column_stack(rot.rph_from_quat(ep[:, 7:11])) if len(ep) else np.empty((0, 3))
     epochs = trajectory_frame(np.hstack([ep, rph]))
+    t_ep = pd.Index(ep[:, 0].copy(), name="t")
+    del rph, ep
     if run.keep_cov:
-        cov = np.array(run.cov_rows).reshape(-1, n, n)
+        cov = run.cov_rows.take().reshape(-1, n, n)
         var = np.diagonal(cov, axis1=1, axis2=2)
     else:
-        cov, var = None, np.array(run.cov_rows).reshape(-1, n)
-    t_ep = pd.Index(ep[:, 0], name="t")
-    sig_df = pd.DataFrame(np.sqrt(var), columns=names, index=t_ep)
-    sens_df = pd.DataFrame(np.array(run.sens_rows).reshape(-1, n - 9), columns=names[9:],
-                           index=t_ep.copy())
-    icols = (["t", "type", "row", "accepted", "nis", "threshold"]
-             + [f"{p}_{c}" for p in ("nu", "s", "nnu") for c in (1, 2, 3)])
-    innov_df = pd.DataFrame(run.innov, columns=icols)
+        cov, var = None, run.cov_rows.take()
+    var_last = var[-1].copy() if len(var) else None
+    sig = np.sqrt(var) if cov is not None else np.sqrt(var, out=var)
+    del var
+    sig_df = pd.DataFrame(sig, columns=names, index=t_ep, copy=False)
+    del sig
+    sens_df = pd.DataFrame(run.sens_rows.take(), columns=names[9:], index=t_ep.copy(),
+                           copy=False)
+    innov_df = _innovations_frame(run.innov.take(), run.innov_aid)
+    run.innov_aid = []
     rej_df = pd.DataFrame(run.rejected, columns=["t", "type", "row", "nis", "threshold"])
     smoothed = _smooth_epochs(run.sm, model, names) if run.smooth else None
     repairs = [str(w.message) for w in caught if issubclass(w.category, RuntimeWarning)]
@@ -524,14 +627,45 @@ def _result(run: IntegrationRun, cfg: IntegrationConfig, caught: list, tic: floa
     if repairs:
         warnings.warn(f"integrate: {len(repairs)} covariance repair(s) or numerical warnings; "
                       f"first: {repairs[0]}", RuntimeWarning, stacklevel=3)
-    final_sigma = (dict(zip(names, np.sqrt(var[-1]).tolist())) if len(sig_df) else {})
+    final_sigma = (dict(zip(names, np.sqrt(var_last).tolist())) if len(sig_df) else {})
     health = run.health.summary(innov_df, final_sigma, nis_test=not run.smf)
+    return _finish(run, cfg, caught, tic, traj, epochs, sig_df, sens_df, innov_df, rej_df,
+                   cov, smoothed, repairs, health, len(innov_df), len(rej_df))
+
+
+def _result_drained(run, cfg, caught, tic, names) -> IntegrationResult:
+    """:func:`_result` of a run drained by :func:`take_epochs`."""
+    rest = take_epochs(run)
+    ep = rest["epochs"]
+    rph = np.column_stack(rot.rph_from_quat(ep[:, 7:11])) if len(ep) else np.empty((0, 3))
+    epochs = trajectory_frame(np.hstack([ep, rph]))
+    traj = trajectory_frame(np.vstack(run.traj_parts) if run.traj_parts
+                            else np.empty((0, 14)))
+    repairs = [str(w.message) for w in caught if issubclass(w.category, RuntimeWarning)]
+    for w in caught:
+        if not issubclass(w.category, RuntimeWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    if repairs:
+        warnings.warn(f"integrate: {len(repairs)} covariance repair(s) or numerical warnings; "
+                      f"first: {repairs[0]}", RuntimeWarning, stacklevel=4)
+    final_sigma = (dict(zip(names, np.sqrt(run.var_last).tolist()))
+                   if run.var_last is not None else {})
+    health = run.health.summary(run.digest, final_sigma, nis_test=not run.smf)
+    return _finish(run, cfg, caught, tic, traj, epochs, rest["sigma"], rest["sensor_errors"],
+                   rest["innovations"], rest["rejected"], None, None, repairs, health,
+                   run.n_taken["updates"], run.n_taken["rejected"])
+
+
+def _finish(run, cfg, caught, tic, traj, epochs, sig_df, sens_df, innov_df, rej_df, cov,
+            smoothed, repairs, health, n_updates, n_rejected) -> IntegrationResult:
+    """The :class:`IntegrationResult` of :func:`_result` (health warning, diagnostics)."""
+    filt = run.filt
     events = pd.DataFrame([e.to_dict() for e in run.health.events],
                           columns=["t", "aid", "action", "reason", "states", "info"])
     if health["status"] != "ok":
         warnings.warn(f"integrate: run {health['status']}: {'; '.join(health['reasons'])}",
-                      IntegrationHealthWarning, stacklevel=3)
-    diagnostics = dict(updates=int(len(innov_df)), rejected=int(len(rej_df)),
+                      IntegrationHealthWarning, stacklevel=4)
+    diagnostics = dict(updates=int(n_updates), rejected=int(n_rejected),
                        covariance_repairs=int(getattr(filt, "n_repairs", 0)),
                        gnss_stale_skipped=run.gnss.n_stale,
                        gnss_velocity_derived=bool(run.gnss.velocity_derived),
@@ -539,9 +673,29 @@ def _result(run: IntegrationRun, cfg: IntegrationConfig, caught: list, tic: floa
                        health=health)
     sec = _time.perf_counter() - tic
     return IntegrationResult(traj, epochs, sig_df, sens_df, innov_df, rej_df, cov,
-                             dict(seconds=sec, imu_samples=len(run.t),
-                                  samples_per_second=len(run.t) / sec), smoothed, diagnostics,
+                             dict(seconds=sec, imu_samples=run.n_fed,
+                                  samples_per_second=run.n_fed / sec), smoothed, diagnostics,
                              events, health)
+
+
+#: The columns of :attr:`IntegrationResult.innovations` and of ``rejected``.
+INNOVATION_COLUMNS = tuple(["t", "type", "row", "accepted", "nis", "threshold"]
+                           + [f"{p}_{c}" for p in ("nu", "s", "nnu") for c in (1, 2, 3)])
+REJECTED_COLUMNS = ("t", "type", "row", "nis", "threshold")
+
+
+def _innovations_frame(values: np.ndarray, aids: list[str]) -> pd.DataFrame:
+    """The ``innovations`` frame from the rows of :attr:`IntegrationRun.innov` (t, row,
+    accepted, nis, threshold, nu, s, nu/s) and the aid names: the columns and dtypes of
+    a frame built from the tuples (``type`` str, ``row`` int64, ``accepted`` bool)."""
+    icols = list(INNOVATION_COLUMNS)
+    if not len(aids):
+        return pd.DataFrame([], columns=icols)
+    data = {"t": values[:, 0], "type": list(aids), "row": values[:, 1].astype(np.int64),
+            "accepted": values[:, 2] != 0.0}
+    for j, c in enumerate(icols[4:]):
+        data[c] = values[:, 3 + j]
+    return pd.DataFrame(data, columns=icols)
 
 
 def _smooth_epochs(sm: dict, model: ErrorModel, names: list[str]) -> pd.DataFrame:

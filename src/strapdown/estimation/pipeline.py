@@ -42,9 +42,65 @@ from .aids import BaroAid, GnssAid, Measurement, NhcAid, OdometerAid, ZuptAid
 from .health import (ABSOLUTE_AIDS, HealthEvent, HealthMonitor, heading_error_from_increments,
                      inflate_covariance, inflation_factor, reset_covariance)
 
-__all__ = ["IntegrationRun", "correct_navigator", "extrapolate"]
+__all__ = ["IntegrationRun", "RowStore", "correct_navigator", "extrapolate"]
 
 _NAN3 = [math.nan] * 3
+
+
+class RowStore:
+    """Rows of ``width`` float64 values appended one at a time, kept in blocks of
+    :attr:`BLOCK` rows: 8 bytes a value (a list of one small array per row costs
+    about 100 bytes more a row -- 86 400 epochs of a day at 1 Hz, four such lists:
+    tens of MB).
+
+    ``len(store)``; :meth:`since` (rows ``k`` on, a new array), :meth:`array` (all
+    rows, ``(len, width)``).
+    """
+
+    BLOCK = 4096
+
+    def __init__(self, width: int) -> None:
+        self.width = int(width)
+        self._blocks: list[np.ndarray] = []
+        self._n = 0
+
+    def __len__(self) -> int:
+        return self._n
+
+    def append(self, row) -> None:
+        i = self._n % self.BLOCK
+        if i == 0:
+            self._blocks.append(np.empty((self.BLOCK, self.width)))
+        self._blocks[-1][i] = row
+        self._n += 1
+
+    def since(self, k: int) -> np.ndarray:
+        """Rows ``k`` to the end, ``(len - k, width)``."""
+        k = max(0, min(int(k), self._n))
+        b0 = k // self.BLOCK
+        parts = [blk for blk in self._blocks[b0:]]
+        if not parts:
+            return np.empty((0, self.width))
+        out = np.concatenate(parts) if len(parts) > 1 else parts[0].copy()
+        return out[k - b0 * self.BLOCK:self._n - b0 * self.BLOCK]
+
+    def array(self) -> np.ndarray:
+        """Every row, ``(len, width)``."""
+        return self.since(0)
+
+    def take(self) -> np.ndarray:
+        """Every row, ``(len, width)``, the store emptied block by block while they
+        are copied (the peak is the rows once plus one block, not twice)."""
+        out = np.empty((self._n, self.width))
+        lo = 0
+        while self._blocks:
+            blk = self._blocks.pop(0)
+            m = min(self.BLOCK, self._n - lo)
+            out[lo:lo + m] = blk[:m]
+            lo += m
+            del blk
+        self._n = 0
+        return out
 
 
 class IntegrationRun:
@@ -68,11 +124,14 @@ class IntegrationRun:
     """
 
     def __init__(self, cfg, t, gyro, accel, pva0, filt, smf_scale: float, gnss=None, baro=None,
-                 odometer=None, zupt=None) -> None:
+                 odometer=None, zupt=None, *, dt_imu: float | None = None,
+                 t_end: float | None = None, sink=None) -> None:
         self.cfg = cfg
         self.t, self.gyro, self.accel = t, gyro, accel
         self.progress = None            # callable(done, total) [IMU samples], or None
-        t0, t1 = float(t[0]), float(t[-1])
+        self.n_total = len(t)           # the total of the progress calls
+        self.sink = sink                # callable(rows) taking the output rows, or None
+        t0, t1 = float(t[0]), float(t[-1]) if t_end is None else float(t_end)
         self.model = model = cfg.error_model()
         self.n = n = model.n
         self.filt = filt
@@ -92,10 +151,9 @@ class IntegrationRun:
         self.q_scale = 1.0               # process-noise scale raised by recurring recovery
         self.tau_g = model.gyro_tau if model.gyro_bias == "gauss_markov" else 0.0
         self.tau_a = model.accel_tau if model.accel_bias == "gauss_markov" else 0.0
-        dt_imu = float(np.median(np.diff(t)))
+        dt_imu = float(np.median(np.diff(t))) if dt_imu is None else float(dt_imu)
         self.dt_imu = dt_imu
         self.m_cov = max(1, int(round(cfg.dt_cov / dt_imu)))
-        self.dts = np.r_[0.0, np.diff(t)]
 
         # aids, each with its own measurement model (strapdown.estimation.aids)
         self.gnss = GnssAid(gnss, t0, t1)
@@ -111,13 +169,29 @@ class IntegrationRun:
 
         self.nav = Navigator(pva0, NavigatorConfig(coning_samples=cfg.coning_samples))
         self.nav.process_arrays(t[:1], gyro[:1], accel[:1])
+        # the samples from k_done on (absolute index of the first: _base), fed so far
+        self._bt = np.ascontiguousarray(t[:1], dtype=float)
+        self._bg = np.ascontiguousarray(gyro[:1], dtype=float)
+        self._ba = np.ascontiguousarray(accel[:1], dtype=float)
+        self._base = 0
+        self.n_fed = 1
+        self._ev: tuple | None = None
+        self._ev_i = 0
         self.sens = np.zeros(n)        # accumulated sensor-error estimate (closed loop)
         self.traj_parts: list[np.ndarray] = []
-        self.ep_rows: list[np.ndarray] = []
-        self.sens_rows: list[np.ndarray] = []
-        self.cov_rows: list[np.ndarray] = []
-        self.innov: list[tuple] = []
+        self.keep_cov = bool(cfg.keep_covariance)
+        self.ep_rows = RowStore(11)           # per epoch: the corrected navigator row
+        self.sens_rows = RowStore(n - 9)      # the sensor-error estimate
+        self.cov_rows = RowStore(n * n if self.keep_cov else n)   # P, or its diagonal
+        # per measurement: t, row, accepted, nis, threshold, nu (3), s (3), nu/s (3)
+        self.innov = RowStore(14)
+        self.innov_aid: list[str] = []        # and the aid's name
         self.rejected: list[tuple] = []
+        # once the stores are drained (integration.take_epochs): the compact innovations
+        # of the health summary, the last posterior variances, the counts taken so far
+        self.digest = None
+        self.var_last: np.ndarray | None = None
+        self.n_taken = {"epochs": 0, "updates": 0, "rejected": 0}
         self.last_row = self.nav._state[:11].copy()
         self.w_last = np.zeros(3)
         self.f_last = np.zeros(3)
@@ -125,7 +199,6 @@ class IntegrationRun:
         self.out_count = 0
         self.I_n = np.eye(n)
         self.smooth = bool(cfg.smooth)
-        self.keep_cov = bool(cfg.keep_covariance)
         # smoother storage (only with smooth=True): per epoch group
         self.sm = dict(xf=[], Pf=[], xp=[], Pp=[], Phi=[], ref=[], dt=[], acc=[], sens=[])
         self.phi_acc = self.I_n.copy()   # transition since the last epoch group
@@ -141,15 +214,14 @@ class IntegrationRun:
         return self.nav._state
 
     # ------------------------------------------------------------------ step 1: events
-    def _events(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def _events(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         kinds = sorted(self.aids)
         ev_t = np.concatenate([self.aids[k].t for k in kinds])
         ev_kind = np.concatenate([np.full(len(self.aids[k].t), k) for k in kinds])
         ev_row = np.concatenate([np.arange(len(self.aids[k].t)) for k in kinds])
         order = np.lexsort((ev_kind, ev_t))
         ev_t, ev_kind, ev_row = ev_t[order], ev_kind[order], ev_row[order]
-        ev_k = np.searchsorted(self.t, ev_t + 1e-9 * self.dt_imu, side="right") - 1
-        return ev_t, ev_kind, ev_row, ev_k
+        return ev_t, ev_kind, ev_row
 
     # ------------------------------------------------------------------ step 2: predict
     def predict_to(self, k_end: int) -> None:
@@ -157,15 +229,16 @@ class IntegrationRun:
         if k_end <= self.k_done:
             return
         filt, model = self.filt, self.model
-        s, e = self.k_done + 1, k_end + 1
-        gi, ai = self.gyro[s:e], self.accel[s:e]
+        s, e = self.k_done + 1 - self._base, k_end + 1 - self._base
+        bt = self._bt
+        gi, ai = self._bg[s:e], self._ba[s:e]
         if self.closed and self.sens.any():
             gi, ai = np.empty_like(gi), np.empty_like(ai)
-            _compensate_nb(self.gyro[s:e], self.accel[s:e], self.dts[s:e], self.sens,
-                           model.ncore, model.i_mis, gi, ai)
-        out = self.nav.process_arrays(self.t[s:e], gi, ai)
+            _compensate_nb(self._bg[s:e], self._ba[s:e], bt[s:e] - bt[s - 1:e - 1],
+                           self.sens, model.ncore, model.i_mis, gi, ai)
+        out = self.nav.process_arrays(bt[s:e], gi, ai)
         out_nb = out if len(out) else np.empty((0, 14))
-        rows, f_b, w_b, T = _intervals_nb(self.t[s - 1:e], gi, ai,
+        rows, f_b, w_b, T = _intervals_nb(bt[s - 1:e], gi, ai,
                                           np.ascontiguousarray(out_nb[:, 0]), out_nb,
                                           self.last_row, self.m_cov)
         args = (rows, f_b, w_b, T, self.qdiag, model.ncore, model.i_mis, self.tau_g, self.tau_a)
@@ -184,7 +257,11 @@ class IntegrationRun:
             self.last_row = out[-1, :11].copy()
             every = self.output_every
             # the rows whose running count is a multiple of output_every
-            self.traj_parts.append(out if every == 1 else out[(-self.out_count) % every::every])
+            sel = out if every == 1 else out[(-self.out_count) % every::every]
+            if self.sink is None:
+                self.traj_parts.append(sel)
+            elif len(sel):
+                self.sink(sel)
             self.out_count += len(out)
         self.w_last, self.f_last = w_b[-1], f_b[-1]
         self.k_done = k_end
@@ -304,8 +381,9 @@ class IntegrationRun:
         nu = [float(v) for v in nu_m] + _NAN3[m:]
         s = [math.sqrt(S[a, a]) for a in range(m)] + _NAN3[m:]
         thr = math.nan if thr is None else float(thr)
-        self.innov.append((te, meas.aid, meas.row, acc, float(nis), thr, *nu, *s,
+        self.innov.append((te, meas.row, bool(acc), float(nis), thr, *nu, *s,
                            *[a / b for a, b in zip(nu, s)]))
+        self.innov_aid.append(meas.aid)
         if not acc:
             self.rejected.append((te, meas.aid, meas.row, float(nis), thr))
 
@@ -336,19 +414,56 @@ class IntegrationRun:
         acc = _acceleration_n_nb(self.nav._state, self.f_last)
         self.ep_rows.append(extrapolate(est, dt_al, acc))
         self.sens_rows.append((self.sens[9:] + filt.x[9:]) if self.closed else filt.x[9:].copy())
-        self.cov_rows.append(filt.P.copy() if self.keep_cov else np.diagonal(filt.P).copy())
+        self.cov_rows.append(filt.P.ravel() if self.keep_cov else np.diagonal(filt.P))
         return ref, acc
 
     # ------------------------------------------------------------------ the pipeline
     def run(self) -> None:
-        ev_t, ev_kind, ev_row, ev_k = self._events()
+        """The whole record given at construction: :meth:`feed` then :meth:`finish`."""
+        self.feed(self.t[1:], self.gyro[1:], self.accel[1:])
+        self.finish()
+
+    def feed(self, t, gyro, accel) -> None:
+        """Take the next IMU samples (after the last fed; the run was built with the
+        first) and process every event whose IMU sample is known: an event at ``t_e``
+        belongs to the last sample at or before ``t_e + 1e-9 dt_imu``, known once a later
+        sample has come. Peak memory: the samples since the last processed event."""
+        if len(t):
+            self._bt = np.concatenate((self._bt, np.asarray(t, dtype=float)))
+            self._bg = np.concatenate((self._bg, np.asarray(gyro, dtype=float)))
+            self._ba = np.concatenate((self._ba, np.asarray(accel, dtype=float)))
+            self.n_fed += len(t)
+        self._process(final=False)
+        keep = self.k_done - self._base
+        if keep > 0:
+            self._bt, self._bg, self._ba = (x[keep:].copy() for x in (self._bt, self._bg,
+                                                                       self._ba))
+            self._base = self.k_done
+
+    def finish(self) -> None:
+        """The events left (mapped to the last sample at or before them), then the
+        navigator to the last sample."""
+        self._process(final=True)
+        self.predict_to(self.n_fed - 1)
+
+    def _process(self, final: bool) -> None:
+        if self._ev is None:
+            self._ev = self._events()
+        ev_t, ev_kind, ev_row = self._ev
+        eps = 1e-9 * self.dt_imu
+        n_all = len(ev_t)
+        i = self._ev_i
+        # the events whose sample is known (a later sample exists, or the record ended)
+        n_ev = n_all if final else int(np.searchsorted(ev_t + eps, self._bt[-1], side="left"))
+        if n_ev <= i:
+            return
+        ev_k = np.searchsorted(self._bt, ev_t[i:n_ev] + eps, side="right") - 1 + self._base
         filt, n = self.filt, self.n
-        i, n_ev = 0, len(ev_t)
         while i < n_ev:
-            k = int(ev_k[i])
+            k = int(ev_k[i - self._ev_i])
             self.predict_to(k)
             j = i
-            while j < n_ev and ev_k[j] == k:     # all events mapped to this IMU sample
+            while j < n_ev and ev_k[j - self._ev_i] == k:   # all events mapped to this sample
                 j += 1
             if self.smooth:
                 x_grp, P_grp = filt.x.copy(), filt.P.copy()
@@ -387,8 +502,8 @@ class IntegrationRun:
                 self.phi_acc = self.I_n.copy()
             i = j
             if self.progress is not None:
-                self.progress(k, len(self.t))
-        self.predict_to(len(self.t) - 1)
+                self.progress(k, self.n_total)
+        self._ev_i = n_ev
 
 
 def correct_navigator(nav: Navigator, dx: np.ndarray) -> None:

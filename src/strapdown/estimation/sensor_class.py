@@ -70,10 +70,18 @@ def static_evidence(t: np.ndarray, dtheta: np.ndarray, dv: np.ndarray, t_end: fl
             "accel_bias_evidence": abs(float(np.linalg.norm(f_b)) - rep.gravity)}
 
 
+#: ``[imu]`` overrides of the class models: no bandwidth filter. The noise mapping
+#: does not use the sensor dynamics (:func:`~strapdown.estimation.sensor_noise.noise_from_model`
+#: lists them as not converted), so the classes are those of the presets as they are,
+#: and the model is built without discretising the filter (which imports scipy.signal,
+#: with scipy.stats, interpolate and integrate: ~27 MB of a streamed ``navigate`` run).
+_NO_DYNAMICS = {"gyro": {"bandwidth": False}, "accel": {"bandwidth": False}}
+
+
 @lru_cache(maxsize=8)
 def _classes(states: int) -> tuple[tuple[str, SensorNoise], ...]:
     from ..imu.presets import preset_names
-    out = [(name, noise_from_preset(name, states)) for name in preset_names()]
+    out = [(name, noise_from_preset(name, states, **_NO_DYNAMICS)) for name in preset_names()]
     out.sort(key=lambda c: c[1].arw)
     return tuple(out)
 

@@ -157,7 +157,6 @@ Multisensor Integrated Navigation Systems*, 2nd ed. (2013), §4.4, §14.2.
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -165,9 +164,8 @@ from typing import Any
 
 import numpy as np
 
-from ..config import G0, ConfigError, Spec, validate
+from ..config import G0, ConfigError, Spec, read_toml, validate
 from ..earth import RATE as EARTH_RATE
-from ..errors import InputError
 from ..imu.model import (FLICKER_FLOOR, ImuModel, TriadErrors, gauss_markov_allan_variance)
 
 __all__ = ["SensorNoise", "Dynamics", "TYPICAL_DYNAMICS", "DYNAMICS", "BAND", "CONSUMER_MEMS",
@@ -647,21 +645,13 @@ def noise_from_file(path: str | Path, states: int = 15, *, dynamics: Dynamics | 
 
     Raises
     ------
-    InputError
-        Missing file or invalid TOML (naming the file and line).
     ConfigError
-        No ``[imu]`` table, or a bad key in it (naming the file and the dotted key).
+        Missing, unreadable or non-UTF-8 file, invalid TOML (naming the file and
+        line); no ``[imu]`` table, or a bad key in it (naming the file and the dotted key).
     """
     name = str(path)
-    try:
-        with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
-    except FileNotFoundError:
-        raise InputError("sensor model file not found", file=name) from None
-    except IsADirectoryError:
-        raise InputError("sensor model path is a directory, not a TOML file", file=name) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"invalid TOML: {exc}", file=name) from None
+    # missing, a folder, unreadable, not UTF-8, invalid TOML (with its line): names the file
+    doc, _ = read_toml(path)
     table = doc.get("imu")
     if not isinstance(table, Mapping):
         raise ConfigError("no [imu] table (the sensor model: preset = '...' and/or error "
@@ -693,15 +683,19 @@ def _with_lines(name: str, build):
 
 
 # ----------------------------------------------------------------------------- datasheet
-def _q(unit: str, doc: str) -> Spec:
-    return Spec(unit=unit, default=None, min=0.0, doc=doc)
+def _q(unit: str, doc: str, *, positive: bool = False) -> Spec:
+    """An optional datasheet figure >= 0 (0: the sensor has no such error), or > 0
+    with ``positive`` (white noise: every real sensor has some, and the filter's
+    process noise of attitude and velocity is made of it)."""
+    return Spec(unit=unit, default=None, min=0.0, exclusive_min=positive, doc=doc)
 
 
 #: Keys of :func:`noise_from_datasheet` (values with units).
 DATASHEET_SCHEMA: dict[str, Spec] = {
     "rate": Spec(unit="Hz", default="100 Hz", min=1e-9, doc="output rate"),
-    "arw": _q("rad/s**0.5", "angle random walk, e.g. '0.15 deg/sqrt(h)'"),
-    "vrw": _q("m/s/sqrt(s)", "velocity random walk, e.g. '0.07 m/s/sqrt(h)' or '50 ug/sqrt(Hz)'"),
+    "arw": _q("rad/s**0.5", "angle random walk, e.g. '0.15 deg/sqrt(h)'", positive=True),
+    "vrw": _q("m/s/sqrt(s)", "velocity random walk, e.g. '0.07 m/s/sqrt(h)' or '50 ug/sqrt(Hz)'",
+              positive=True),
     "gyro_bias_instability": _q("rad/s", "IEEE-952 bias instability B, e.g. '0.5 deg/h'"),
     "accel_bias_instability": _q("m/s**2", "IEEE-952 bias instability B, e.g. '0.05 mg'"),
     "gyro_bias_turn_on": _q("rad/s", "turn-on (run-to-run) bias σ"),

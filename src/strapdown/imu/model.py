@@ -447,6 +447,27 @@ def _oscillatory_lead_normalized(peak: float, lead_ratio: float) -> tuple[float,
     return float(zeta), float(w_bw)
 
 
+def _butterworth_analog(order: int, w_c: float) -> tuple[np.ndarray, np.ndarray]:
+    r"""Numerator and denominator of the analog Butterworth low-pass of ``order`` with
+    -3 dB at ``w_c`` [rad/s], in closed form (Butterworth 1930; Oppenheim & Schafer,
+    *Discrete-Time Signal Processing*, 3rd ed., sec. 7.3):
+
+    .. math:: H(s) = \frac{\omega_c^N}{\prod_{k} (s - p_k)}, \quad
+              p_k = -\omega_c\, e^{\,j \pi m_k / (2N)}, \quad m_k = -N+1, -N+3, \dots, N-1,
+
+    the same arithmetic as ``scipy.signal.butter(N, w_c, analog=True)`` (the same
+    coefficients, bit for bit) without importing :mod:`scipy.signal`."""
+    if order < 1:
+        raise ValueError("Butterworth order must be >= 1")
+    m = np.arange(-order + 1, order, 2)
+    poles = w_c * -np.exp(1j * math.pi * m / (2 * order))
+    b = np.atleast_1d(np.array([1.0]) * w_c ** order * np.poly(np.zeros(0)))
+    a = np.atleast_1d(np.poly(poles))
+    if np.iscomplexobj(a):
+        a = a.real.copy()
+    return b, a
+
+
 @dataclass(frozen=True, eq=False)
 class TransferFunction:
     """Continuous transfer function ``H(s) = num(s)/den(s)`` of a sensor's dynamics.
@@ -523,8 +544,7 @@ class TransferFunction:
         """Analog Butterworth low-pass of ``order`` with -3 dB at ``bandwidth_hz``."""
         if not bandwidth_hz > 0 or not math.isfinite(bandwidth_hz):
             raise ValueError("bandwidth must be positive and finite")
-        from scipy import signal
-        b, a = signal.butter(int(order), 2 * math.pi * bandwidth_hz, analog=True)
+        b, a = _butterworth_analog(int(order), 2 * math.pi * bandwidth_hz)
         return cls(tuple(b), tuple(a), prewarp_hz=float(bandwidth_hz),
                    label=f"Butterworth order {int(order)}, -3 dB at {bandwidth_hz:g} Hz")
 

@@ -23,10 +23,9 @@ import io
 import itertools
 import math
 import os
-import secrets
 import warnings
 from collections.abc import Iterable, Sequence
-from contextlib import contextmanager, suppress
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -500,6 +499,8 @@ class CsvTable:
                              index_col=False, low_memory=False, skip_blank_lines=False,
                              engine="c")
         except (ValueError, pd.errors.ParserError) as exc:   # pragma: no cover - guarded above
+            if isinstance(exc, UnicodeDecodeError):
+                raise self.decode_error() from None
             raise self.error(f"cannot parse CSV data: {' '.join(str(exc).split())}") from None
         if len(df) != self.n_rows:                             # pragma: no cover
             raise self.error(f"cannot parse CSV data: found {len(df)} rows for "
@@ -533,6 +534,44 @@ class CsvTable:
             raise self.error(_cell_problem(self.cell(r, c)), row=r, column=c)
         return out
 
+
+    def decode_error(self) -> InputError:
+        """The error for a data line that is not UTF-8 text: its line, column and byte.
+
+        Called on the error path only (the C parser failed to decode the data):
+        the first byte sequence that is not UTF-8 in a data line (comment lines are
+        decoded leniently) is located by :meth:`bytes.decode` from the start of the
+        file, its byte offset is mapped to the line by a binary search over the line
+        starts and to the column by counting the commas before it on its line.
+        """
+        buf = self._buf
+        starts, ends, data_index = self._scan()
+        is_data = np.zeros(starts.size, dtype=bool)
+        is_data[data_index] = True
+        pos = 0
+        while pos < len(buf):
+            try:
+                buf[pos:].decode("utf-8")
+                break
+            except UnicodeDecodeError as exc:
+                offset, stop = pos + exc.start, pos + exc.end
+            i = int(np.searchsorted(starts, offset, side="right")) - 1
+            if i < 0 or not is_data[i]:
+                pos = stop                  # a comment or the header: read leniently
+                continue
+            head = buf[starts[i]:offset]
+            field = (len(next(csv.reader([head.decode("utf-8", "replace")]), [""])) - 1
+                     if self._quoted else head.count(b","))
+            column = self.names[field] if field < len(self.names) else None
+            shown = " ".join(f"0x{b:02X}" for b in buf[offset:stop])
+            guess = buf[offset:stop].decode("latin-1")
+            row = int(np.searchsorted(data_index, i))
+            return self.error(f"the file is not UTF-8 text: byte {shown} "
+                              f"(Latin-1 '{guess}'?); expected plain UTF-8 or ASCII text "
+                              "(a number in each cell; save the file as UTF-8)",
+                              row=row, column=column)
+        return self.error("cannot parse CSV data: the file is not UTF-8 text; expected "
+                          "plain UTF-8 or ASCII text")
 
     def _read_fast(self, cols: list[str], pos: list[int], numeric: Sequence[str],
                    finite: bool) -> dict[str, np.ndarray] | None:
@@ -623,7 +662,8 @@ def _listing(names: Sequence[str], n: int = 30) -> str:
 
 def read_csv_columns(path: str | os.PathLike, required: Sequence[str],
                      optional: Sequence[str] = (), *, min_rows: int = 1,
-                     example_header: str = "") -> tuple[dict[str, np.ndarray], CsvTable]:
+                     example_header: str = "", not_applicable: Sequence[str] = ()
+                     ) -> tuple[dict[str, np.ndarray], CsvTable]:
     """Read numeric columns of a generic CSV file with validation.
 
     Parameters
@@ -639,6 +679,12 @@ def read_csv_columns(path: str | os.PathLike, required: Sequence[str],
         Minimum number of data rows.
     example_header
         Shown in the message when the header is missing.
+    not_applicable
+        Columns (of ``required`` or ``optional``) where NaN means "not
+        applicable" (e.g. ``nu_2`` of a 1-D measurement in an innovations
+        file): a ``nan`` or empty cell is read as NaN; other text and
+        infinity are still errors. Default none: every NaN is an error, as
+        IMU and GNSS inputs need.
 
     Returns
     -------
@@ -651,7 +697,24 @@ def read_csv_columns(path: str | os.PathLike, required: Sequence[str],
     table.require(required, what=", ".join(required))
     _check_min_rows(table, min_rows)
     cols = list(required) + [c for c in optional if c in table.names]
-    return table.read(cols), table
+    loose = [c for c in cols if c in set(not_applicable)]
+    if not loose:
+        return table.read(cols), table
+    out = table.read([c for c in cols if c not in loose])
+    got = table.read(loose, finite=False)
+    worst: tuple[int, int, str] | None = None
+    for c in loose:
+        bad = np.isinf(got[c])
+        if bad.any():
+            r = int(np.argmax(bad))
+            if worst is None or (r, table.names.index(c)) < worst[:2]:
+                worst = (r, table.names.index(c), c)
+    if worst is not None:
+        r, _, c = worst
+        raise table.error(f"{_cell_problem(table.cell(r, c))} (NaN or empty means "
+                          "not applicable here)", row=r, column=c)
+    out.update(got)
+    return {c: out[c] for c in cols}, table
 
 
 def read_scalar_series(path: str | os.PathLike, column: str, sigma_column: str, unit: str,
@@ -736,28 +799,17 @@ def _column_format(values: np.ndarray, float_format: str | None) -> tuple[str, l
 
 @contextmanager
 def _atomic_open(path: str | os.PathLike, mode: str, **kwargs):
-    name = os.fspath(path)
-    target = Path(name)
-    directory = target.parent if str(target.parent) else Path(".")
-    if not directory.is_dir():
-        raise InputError(f"cannot write: directory '{directory}' does not exist", file=name)
-    tmp = directory / f".{target.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp"
-    try:
+    """Open the temporary file of :func:`strapdown.io.atomic.atomic_path` (same rules:
+    renamed over ``path`` when the block completes, removed on any error, an
+    ``OSError`` on it or on ``path`` reported as an :class:`InputError` naming
+    ``path``, never the temporary name)."""
+    from strapdown.io.atomic import atomic_path
+
+    with atomic_path(path) as tmp:
         with open(tmp, mode, **kwargs) as fh:
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        with suppress(OSError):
-            os.unlink(tmp)
-        raise
-    with suppress(OSError, AttributeError):     # make the rename durable (POSIX)
-        dfd = os.open(directory, os.O_RDONLY)
-        try:
-            os.fsync(dfd)
-        finally:
-            os.close(dfd)
 
 
 def atomic_text(path: str | os.PathLike, encoding: str = "utf-8"):
@@ -800,14 +852,25 @@ def write_csv_atomic(df: pd.DataFrame, path: str | os.PathLike,
     comments
         Lines written first, each prefixed by ``# `` (readers skip them).
 
+    Raises
+    ------
+    InputError
+        The folder is missing, read-only or full: the message names ``path``,
+        never the temporary file (:func:`strapdown.io.atomic.write_error`).
+
     Notes
     -----
     NaN is written as ``nan``. See :func:`write_columns_atomic` for how the text
     is made (a compiled kernel for numeric columns in ``%.17g``).
     """
+    from strapdown.io.atomic import write_error
+
     names = [str(c) for c in df.columns]
     columns = [np.asarray(df.iloc[:, j].to_numpy()) for j in range(df.shape[1])]
-    write_columns_atomic(names, columns, path, float_format, comments=comments)
+    try:
+        write_columns_atomic(names, columns, path, float_format, comments=comments)
+    except OSError as exc:   # e.g. a read-only folder: name the target, not the .tmp file
+        raise write_error(path, exc) from None
 
 
 #: Fewer rows than this are formatted in Python (the same text; no kernel to load).

@@ -305,6 +305,11 @@ def load_imu(path: str | os.PathLike, opts: ImuOptions | None = None) -> ImuData
         raise InputError(f"{describe_binary(fmt)} of unknown layout; expected an IMU record "
                          "(CSV, Parquet, PSINS, KF-GINS, RTKLIB log + .tag, UBX ESF, .mat, "
                          "ROS bag)", file=name)
+    if fmt not in ("csv", "parquet"):
+        # the CSV reader checks its columns itself (naming the file line); every other
+        # format's record gets the same unit and kind rules here
+        from strapdown.io.plausibility import check_imu
+        check_imu(imu, name)
     if opts.mounting is not None:
         from strapdown.io.mounting import apply_mounting
         imu = apply_mounting(imu, opts.mounting)

@@ -38,6 +38,7 @@ import numpy as np
 import pandas as pd
 
 from strapdown.errors import InputError
+from strapdown.io.plausibility import ALT_RANGE, MAX_SPEED
 from strapdown.io.timescale import time_scale_comment, time_scale_from_comments
 
 from strapdown.io._csv import (CsvTable, _check_min_rows, _fmt, _shorten, check_increasing,
@@ -181,7 +182,12 @@ def parse_init(text: str, source: str = "--init") -> dict[str, float]:
     InputError
         ``--init: expected 9 comma-separated numbers lat,lon,...,heading; got 8``,
         ``--init field 3 (alt): 'abc' is not a number ...``,
-        ``--init field 1 (lat): 95 deg is outside [-90, 90] deg``.
+        ``--init field 1 (lat): 95 deg is outside [-90, 90] deg``. Accepted: lat
+        and pitch in [-90, 90] deg, lon in [-180, 360) deg (180..360 is returned
+        as -180..0), alt in [-1000, 1e5] m, each velocity component and the speed
+        ``|(VN, VE, VD)|`` up to 2000 m/s (:data:`strapdown.io.plausibility.MAX_SPEED`:
+        Mach 6, above any aircraft; a rocket is out of scope), roll in
+        [-180, 180] deg, heading in [-180, 360] deg.
     """
     fmt = ",".join(INIT_FIELDS)
     parts = str(text).split(",")
@@ -202,10 +208,38 @@ def parse_init(text: str, source: str = "--init") -> dict[str, float]:
                              f"(format {fmt})") from None
         if not math.isfinite(value):
             raise InputError(f"{where}: '{raw}' is not finite; expected a number in {unit}")
-        if key in ("lat", "pitch") and not -90.0 <= value <= 90.0:
-            raise InputError(f"{where}: {raw} deg is outside [-90, 90] deg")
+        lo, hi, closed = _INIT_RANGES[key]
+        if not (lo <= value <= hi if closed else lo <= value < hi):
+            raise InputError(f"{where}: {raw} {unit} is outside {'[' if lo > -math.inf else '('}"
+                             f"{lo:g}, {hi:g}{']' if closed else ')'} {unit}"
+                             f"{_INIT_WHY.get(key, '')}")
         out[key] = value
+    if out["lon"] >= 180.0:
+        out["lon"] -= 360.0              # [180, 360) -> [-180, 0): east-positive 0..360
+    speed = math.sqrt(out["VN"] ** 2 + out["VE"] ** 2 + out["VD"] ** 2)
+    if speed > MAX_SPEED:
+        raise InputError(f"{source} fields 4-6 (VN, VE, VD): speed {speed:.6g} m/s is outside "
+                         f"[0, {MAX_SPEED:g}] m/s{_INIT_WHY['speed']}")
     return out
+
+
+#: Accepted ``--init`` values: (low, high, high included) in the field's unit.
+_INIT_RANGES: dict[str, tuple[float, float, bool]] = {
+    "lat": (-90.0, 90.0, True), "lon": (-180.0, 360.0, False),
+    "alt": (ALT_RANGE[0], ALT_RANGE[1], True),
+    "VN": (-MAX_SPEED, MAX_SPEED, True), "VE": (-MAX_SPEED, MAX_SPEED, True),
+    "VD": (-MAX_SPEED, MAX_SPEED, True),
+    "roll": (-180.0, 180.0, True), "pitch": (-90.0, 90.0, True),
+    "heading": (-180.0, 360.0, True)}
+_INIT_WHY = {
+    "lon": " (east-positive; 180..360 is taken as -180..0)",
+    "alt": " (ground and air data, ellipsoidal height; the Dead Sea is at -430 m, 100 km "
+           "is the Karman line)",
+    "VN": " (no vehicle but a rocket exceeds it: Mach 6; an SR-71 flies 1000 m/s)",
+    "VE": " (no vehicle but a rocket exceeds it: Mach 6; an SR-71 flies 1000 m/s)",
+    "VD": " (no vehicle but a rocket exceeds it: Mach 6; an SR-71 flies 1000 m/s)",
+    "speed": " (no vehicle but a rocket exceeds it: Mach 6; an SR-71 flies 1000 m/s)",
+    "heading": " (degrees clockwise from north)"}
 
 
 
@@ -232,8 +266,9 @@ def parse_init_partial(text: str, source: str = "--init") -> dict[str, float | N
     Raises
     ------
     InputError
-        A wrong field count, a non-number, a non-finite value or a latitude
-        or pitch outside [-90, 90] deg (the :func:`parse_init` messages).
+        A wrong field count, a non-number, a non-finite value or a known
+        field outside its range (the :func:`parse_init` messages and ranges; an
+        unknown field is not checked).
     """
     raw = str(text).strip()
     if raw.lower() == "auto":

@@ -19,7 +19,13 @@ sec. 5.3 and 5.5; thesis eq. 2.8-2.22), for an attitude update interval
   middle; position on the curvilinear coordinates by the third-order
   integral of the velocity parabola through the last three updates;
 - ECI: ``q_ib+ = q_ib ⊗ q(phi)``, ``v_i+ = v_i + mat_ib dv_b + gamma_i(r_mid) T``,
-  ``r_i+`` likewise by the velocity parabola (J2 gravitation).
+  ``r_i+`` likewise by the velocity parabola. The gravitation ``gamma_i`` is
+  chosen by ``O_GRAVITY`` as in the NED frame: ``GRAV_SOMIGLIANA`` (default)
+  is the gravitation that reproduces normal gravity,
+  ``gamma_e = mat_en [0, 0, g(lat, h)] - RATE^2 [x, y, 0]`` at the geodetic
+  coordinates of ``r_mid`` (rotated to ECEF at the interval's middle and the
+  result back to ECI), so that the same IMU record gives the same trajectory
+  in both frames; ``GRAV_J2`` the J2 gravitation (Groves eq. 2.142).
 
 Damped horizontal channels (NED only, thesis 2.5, option ``O_HDAMP``), with
 the external NED horizontal velocity ``v_ref`` and ``dv = v_n - v_ref``:
@@ -37,7 +43,8 @@ import numpy as np
 from numba import njit
 
 from .._earth_kernels import (A, E2, F, GE, K_SOMIGLIANA, M_RATIO, RATE,
-                              ecef_to_lla_nb, gravitation_ecef_nb, lla_to_ecef_nb, mat_en_nb)
+                              ecef_to_lla_nb, gravitation_ecef_nb, lla_to_ecef_nb, mat_en_nb,
+                              normal_gravitation_ecef_nb)
 from .._rotation_kernels import cross_t as _cross
 from .._rotation_kernels import quat_from_mat_nb
 from .._rotation_kernels import quat_from_rotvec_t as _qrv
@@ -480,6 +487,30 @@ def ned_to_eci_nb(lat, lon, alt, vn, ve, vd, t_rel):
 
 
 @njit(cache=True)
+def gravitation_eci_nb(r_i, t_rel, j2):
+    """Gravitation [m/s^2] at the ECI position ``r_i``, ``t_rel`` [s] after the epoch.
+
+    ``j2``: the J2 field (symmetric about z, so the ECEF formula holds in ECI).
+    Otherwise the gravitation consistent with normal gravity,
+    ``gamma_i = mat_ie (mat_en [0, 0, g(lat, h)] - RATE^2 [x_e, y_e, 0])`` with
+    ``r_e = mat_ei r_i`` (:func:`strapdown.earth.normal_gravitation_ecef`).
+    """
+    if j2:
+        return gravitation_ecef_nb(r_i)
+    ca, sa = np.cos(RATE * t_rel), np.sin(RATE * t_rel)
+    re = np.empty(3)
+    re[0] = ca * r_i[0] + sa * r_i[1]
+    re[1] = -sa * r_i[0] + ca * r_i[1]
+    re[2] = r_i[2]
+    ge = normal_gravitation_ecef_nb(re)
+    out = np.empty(3)
+    out[0] = ca * ge[0] - sa * ge[1]
+    out[1] = sa * ge[0] + ca * ge[1]
+    out[2] = ge[2]
+    return out
+
+
+@njit(cache=True)
 def run_eci(state, opts, params, t, dth, dv, wr, h_ext, v_ext, coeffs, mat_inc, mat_rate,
             tab_c, tab_a, tab_b, out):
     """Process ``len(t) // n`` attitude updates in the ECI frame (see :func:`run_ned`).
@@ -495,11 +526,13 @@ def run_eci(state, opts, params, t, dth, dv, wr, h_ext, v_ext, coeffs, mat_inc, 
     w_ref = np.zeros(3)
     rmid = np.empty(3)
     alt_mode = opts[O_ALT_MODE]
+    j2 = opts[O_GRAVITY] == GRAV_J2
     h_ref, k1, k2 = params[P_H_REF], params[P_K1], params[P_K2]
     for k in range(n_up):
         base = k * n
         te = t[base + n - 1]
         T = te - state[S_T]
+        t_mid = state[S_T] + 0.5 * T - state[S_T0]
         phi0, phi1, phi2, dvb0, dvb1, dvb2 = _increments(dth, dv, base, n, coeffs)
         q0, q1, q2, q3 = state[S_Q], state[S_Q + 1], state[S_Q + 2], state[S_Q + 3]
         u0, u1, u2 = _rot(q0, q1, q2, q3, dvb0, dvb1, dvb2)
@@ -515,7 +548,7 @@ def run_eci(state, opts, params, t, dth, dv, wr, h_ext, v_ext, coeffs, mat_inc, 
         v = state[S_VEL:S_VEL + 3]
         for c in range(3):
             rmid[c] = r[c] + 0.5 * v[c] * T
-        gam = gravitation_ecef_nb(rmid)  # J2 field is symmetric about z: valid in ECI
+        gam = gravitation_eci_nb(rmid, t_mid, j2)
         w1, w0, wm = _position_weights(T, state[S_DT_PREV], state[S_HAVE_PREV] > 0.0)
         for c in range(3):
             v_new = v[c] + (u0, u1, u2)[c] + gam[c] * T

@@ -79,9 +79,21 @@ class NavigatorConfig:
         (held at ``altitude_ref``, or the initial altitude) or ``"damped"``
         (second-order loop on an external height, see ``damping_period``).
     gravity
-        NED gravity model: ``"somigliana"`` (normal gravity with height term)
-        or ``"j2"`` (J2 gravitation plus centrifugal). The ECI frame always
-        uses J2 gravitation.
+        Gravity model of both frames (``[navigator] gravity`` in a config file):
+
+        - ``"somigliana"`` (default): WGS-84 normal gravity with the height
+          term (:func:`strapdown.earth.normal_gravity`). NED uses
+          ``g_n = [0, 0, g(lat, h)]``; ECI uses the gravitation that
+          reproduces it, ``gamma_e = mat_en g_n - RATE^2 [x, y, 0]`` (normal
+          gravity minus the centrifugal acceleration, rotated to ECI;
+          :func:`strapdown.earth.normal_gravitation_ecef`), so an IMU record
+          gives the same trajectory in either frame;
+        - ``"j2"``: J2 gravitation (Groves eq. 2.142); NED adds the
+          centrifugal term (:func:`strapdown.earth.gravity_ecef`), ECI uses it
+          as is.
+
+        Match the model that generated the data: the two differ by about
+        1e-5 m/s^2, which a free vertical channel turns into ~100 m in 1 h.
     n_sub
         Rotation-vector sub-steps per attitude update for Runge-Kutta and
         predictor-corrector integration of the Bortz equation.
@@ -173,17 +185,47 @@ class NavigatorConfig:
                              "(nav_frame='ned')")
 
     @classmethod
-    def from_mapping(cls, mapping: dict[str, Any], source: str | None = None) -> NavigatorConfig:
-        """Build from a mapping (e.g. a TOML table); unknown keys are errors."""
-        known = {f.name for f in fields(cls)}
-        for key in mapping:
+    def from_mapping(cls, mapping: dict[str, Any], source: str | None = None,
+                     table: str = "navigator") -> NavigatorConfig:
+        """Build from a mapping (e.g. the ``[navigator]`` TOML table).
+
+        Every key is checked before the options are: an unknown key, a value of the
+        wrong type (``coning_samples = "two"``; an integer key given a float, even an
+        integral one such as ``2.0``, as for every integer key of a configuration) or
+        an invalid option is a :class:`~strapdown.config.ConfigError` naming
+        ``source``, the line of the key when ``source`` is a readable TOML file, and
+        the dotted key ``table.key``.
+        """
+        import re
+
+        from ..config import ConfigError, Spec, locate, validate
+
+        known = {f.name: f for f in fields(cls)}
+
+        def fail(message: str, key: str | None) -> ConfigError:
+            where = None if key is None else (f"{table}.{key}" if table else key)
+            return locate(ConfigError(message, file=source, key=where))
+
+        for key, value in mapping.items():
             if key not in known:
-                raise InputError(f"unknown navigator option; expected one of "
-                                 f"{', '.join(sorted(known))}", file=source, column=key)
+                raise fail(f"unknown navigator option; expected one of "
+                           f"{', '.join(sorted(known))}", key)
+            annotation = str(known[key].type)
+            if value is None and "None" in annotation:
+                continue
+            kind = {"int": int, "float": float, "str": str}.get(
+                annotation.split("|")[0].strip())
+            if kind is not None:
+                try:
+                    validate({key: value}, {key: Spec(type=kind)}, source, prefix=table)
+                except ConfigError as exc:
+                    raise locate(exc) from None
         try:
             return cls(**mapping)
         except (TypeError, ValueError) as exc:
-            raise InputError(str(exc), file=source) from None
+            message = " ".join(str(exc).split())
+            named = [k for k in known if re.search(rf"\b{k}\b", message)]
+            raise fail(message, named[0] if named else None) from None
 
 
 class Navigator:

@@ -1698,14 +1698,8 @@ def load_profile(path: str | Path, table: str = "trajectory") -> Profile:
     the key where it can be found, and the dotted key.
     """
     name = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ConfigError(f"cannot read the file: {exc.strerror or exc}", file=name) from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"invalid TOML: {exc}", file=name) from None
+    # missing, unreadable, not UTF-8, invalid TOML (with its line): names the file
+    data, text = _config.read_toml(path)
     if not isinstance(data.get(table), Mapping):
         raise ConfigError(f"no [{table}] table", file=name, key=table)
     try:
@@ -1789,10 +1783,7 @@ def _benchmark_tables(scenario: str | Path | None) -> tuple[Mapping[str, Any], f
         data, name = tomllib.loads(BENCHMARK_SCENARIO), "aircraft_flight.toml (built in)"
     else:
         name = str(scenario)
-        try:
-            data = tomllib.loads(Path(scenario).read_text(encoding="utf-8"))
-        except (OSError, tomllib.TOMLDecodeError) as exc:
-            raise ConfigError(f"cannot read the scenario: {exc}", file=name) from None
+        data, _ = _config.read_toml(scenario)     # every read failure names the file
         if not isinstance(data.get("trajectory"), Mapping):
             raise ConfigError("no [trajectory] table", file=name, key="trajectory")
     run = data.get("run") if isinstance(data.get("run"), Mapping) else {}

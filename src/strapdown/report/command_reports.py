@@ -126,15 +126,19 @@ def _transfer_tables(page: ReportPage, result: Mapping[str, Any]) -> None:
 
 # ----------------------------------------------------------------------------- allan
 def _allan_figure(axes: Mapping[str, Any], fit: Mapping[str, Any], sensor: str):
+    """ADEV in the catalogue unit of the fitted-term table (deg/h, ug)."""
+    from ..analysis.allan import adev_display_unit
+
     go = require_plotly()
     fig = go.Figure()
-    unit = ""
+    unit, k = adev_display_unit(sensor if sensor in ("gyro", "accel") else None)
     for i, (col, entry) in enumerate(axes.items()):
         tau = np.asarray(entry["tau"], dtype=float)
-        adev = np.asarray(entry["adev"], dtype=float)
-        lo = np.asarray(entry.get("lower", adev), dtype=float)
-        hi = np.asarray(entry.get("upper", adev), dtype=float)
-        unit = entry.get("unit", "")
+        adev = k * np.asarray(entry["adev"], dtype=float)
+        lo = k * np.asarray(entry.get("lower", entry["adev"]), dtype=float)
+        hi = k * np.asarray(entry.get("upper", entry["adev"]), dtype=float)
+        if sensor not in ("gyro", "accel"):
+            unit = entry.get("unit", "")
         colour = COLOURS[i % len(COLOURS)]
         fig.add_trace(go.Scatter(x=tau, y=adev, mode="markers", name=col, legendgroup=col,
                                  marker=dict(color=colour, size=5),
@@ -146,7 +150,7 @@ def _allan_figure(axes: Mapping[str, Any], fit: Mapping[str, Any], sensor: str):
             dense = np.logspace(np.log10(tau[0]), np.log10(tau[-1]), 200)
             var = sum(float(e["coefficient"]) * dense ** float(e["power"])
                       for e in terms.values())
-            fig.add_trace(go.Scatter(x=dense, y=np.sqrt(var), mode="lines",
+            fig.add_trace(go.Scatter(x=dense, y=k * np.sqrt(var), mode="lines",
                                      name=f"fit {col}", legendgroup=col,
                                      line=dict(color=colour, dash="dash", width=1.4)))
     fig.update_layout(**_LAYOUT, height=460)
@@ -177,10 +181,14 @@ def allan_report(directory: str | os.PathLike, result: Mapping[str, Any], *,
             for term, e in terms.items()]
     if rows:
         page.add_table(pd.DataFrame(rows), "Fitted noise terms")
+    if result.get("warnings"):
+        page.add_text("\n".join(f"- {w}" for w in result["warnings"]),
+                      title="Warnings: terms the record does not resolve")
     integ = result.get("integration")
     if integ:
         page.add_summary(integ.get("table", integ), title="Filter noise ([integration])")
-    page.add_summary(_scalars(result, skip=("axes", "fit", "integration")), title="Input")
+    page.add_summary(_scalars(result, skip=("axes", "fit", "integration", "warnings")),
+                     title="Input")
     return page.write(directory)
 
 

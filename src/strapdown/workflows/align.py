@@ -31,7 +31,7 @@ import numpy as np
 
 from ..alignment.analytic import AlignmentResult, analytic_alignment
 from ..alignment.fine import fine_alignment
-from ..errors import InputError
+from ..errors import InputError, OptionError
 
 __all__ = ["METHODS", "load_align_imu", "run_align", "run_transfer_align", "plot_alignment",
            "running_heading"]
@@ -186,8 +186,61 @@ def plot_alignment(result: AlignmentResult, path: str | Path, data=None) -> None
     axes[1].set_xlabel("time from start [s]")
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    from ..io.atomic import save_figure
+    try:
+        save_figure(fig, path, dpi=110)     # atomic; a bad path names --plot
+    finally:
+        plt.close(fig)
+
+
+def check_window(t: np.ndarray, t_start: float | None, duration: float | None,
+                 imu_path: str | Path | None = None, min_samples: int = 3, *,
+                 past_end: bool = False) -> slice:
+    """Rows of the IMU interval ``[t_start, t_start + duration]`` [s]; each error names the
+    option at fault.
+
+    The interval covers the increments ``(t[k-1], t[k]]`` with ``t_start <= t[k] <=
+    t_start + duration`` (the rows the alignment averages); a missing ``t_start`` is the
+    first sample, a missing ``duration`` runs to the last one. ``--start`` is at fault
+    when it lies outside the data, or when without ``--duration`` it leaves fewer than
+    ``min_samples`` samples before the end; ``--duration`` when it is not a positive
+    number, runs past the end of the data (unless ``past_end``: then the interval ends
+    with the data), or holds fewer than ``min_samples`` samples.
+
+    Raises
+    ------
+    OptionError
+        ``option '--start': 100 s is outside the data [0, 10] s of imu.csv (after its
+        end); expected a start in [0, 10) s``.
+    """
+    of = "" if imu_path is None else f" of {imu_path}"
+    a, b = float(t[0]), float(t[-1])
+    span = f"[{a:.6g}, {b:.6g}] s"
+    if duration is not None and not (math.isfinite(duration) and duration > 0):
+        raise OptionError(f"expected a positive number of seconds, got {float(duration)!r}",
+                          "--duration")
+    if t_start is not None:
+        if not math.isfinite(t_start):
+            raise OptionError(f"expected a finite time [s], got {float(t_start)!r}", "--start")
+        if t_start < a - 1e-9 or t_start >= b:
+            where = "before its start" if t_start < a else "after its end"
+            raise OptionError(f"{float(t_start):.6g} s is outside the data {span}{of} ({where}); "
+                              f"expected a start in [{a:.6g}, {b:.6g}) s", "--start")
+    t0 = a if t_start is None else float(t_start)
+    t1 = b if duration is None else t0 + float(duration)
+    if t1 > b + 1e-6 * (b - a) + 1e-9 and not past_end:
+        raise OptionError(f"the interval [{t0:.6g}, {t1:.6g}] s is outside the data {span}{of} "
+                          f"(it ends after the data); expected at most {b - t0:.6g} s from "
+                          f"{t0:.6g} s", "--duration")
+    k0 = int(np.searchsorted(t, t0 - 1e-9, side="left"))
+    k1 = int(np.searchsorted(t, t1 + 1e-9, side="right"))
+    if k1 - k0 < min_samples:
+        option, fix = (("--duration", "a longer --duration") if duration is not None
+                       else ("--start", "an earlier --start"))
+        raise OptionError(f"the interval [{t0:.6g}, {t1:.6g}] s holds {k1 - k0} IMU "
+                          f"sample{'s' if k1 - k0 != 1 else ''}{of}; expected at least "
+                          f"{min_samples} ({fix})", option)
+    return slice(k0, k1)
 
 
 def _translate(exc: InputError, imu_path) -> Exception:
@@ -238,6 +291,8 @@ def run_align(imu_path: str | Path, lat: float | None, lon: float | None = 0.0,
         One line naming the file (file contents) or the option (bad values).
     """
     from ..alignment.analytic import stationarity_limits
+    from ..io.plausibility import check_output_not_input
+    check_output_not_input(plot, [imu_path], "--plot")
     if method not in METHODS:
         raise ValueError(f"--method: expected one of {', '.join(METHODS)}, got {method!r}")
     for name, v in (("--lat", lat), ("--lon", lon), ("--alt", alt)):
@@ -266,6 +321,7 @@ def run_align(imu_path: str | Path, lat: float | None, lon: float | None = 0.0,
     lon = 0.0 if lon is None else lon
     alt = 0.0 if alt is None else alt
     t, dth, dv = _increments(imu)
+    check_window(t, t_start, duration, imu_path)
     acc = None if heading_accuracy_deg is None else math.radians(heading_accuracy_deg)
     rate = 1.0 / float(np.median(np.diff(t)))
     lim = stationarity_limits(cls.get("arw"), cls.get("vrw"), cls.get("sigma_gyro_bias"),
@@ -394,18 +450,8 @@ def run_transfer_align(imu_path: str | Path, reference_path: str | Path,
     imu, _ = load_align_imu(imu_path, imu_axes)
     t, dth, dv = _increments(imu)
     if t_start is not None or duration is not None:
-        t0 = float(t[0]) if t_start is None else float(t_start)
-        if duration is not None and not (math.isfinite(duration) and duration > 0):
-            raise ValueError(f"--duration: expected a positive number, got {duration!r}")
-        t1 = float(t[-1]) if duration is None else t0 + float(duration)
-        if not (t[0] - 1e-9 <= t0 < t[-1]):
-            raise ValueError(f"--start: {t0:.6g} s is outside the IMU data "
-                             f"[{t[0]:.6g}, {t[-1]:.6g}] s")
-        keep = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
-        if keep.sum() < 3:
-            raise ValueError(f"--duration: the interval [{t0:.6g}, {t1:.6g}] s holds fewer "
-                             "than 3 IMU samples")
-        t, dth, dv = t[keep], dth[keep], dv[keep]
+        rows = check_window(t, t_start, duration, imu_path, past_end=True)
+        t, dth, dv = t[rows], dth[rows], dv[rows]
     base = read_trajectory(reference_path)
     if base.index[0] > t[0] or base.index[-1] < t[0]:
         raise InputError(f"the reference [{base.index[0]:.6g}, {base.index[-1]:.6g}] s does not "

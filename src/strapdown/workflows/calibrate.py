@@ -85,6 +85,10 @@ def run_calibrate(what: str, imu_path: str | Path, segments_path: str | Path | N
     limits of a static segment (default: from the data)."""
     if what not in ("accel", "gyro", "session"):
         raise ValueError(f"what must be accel, gyro or session, got {what!r}")
+    from ..io.atomic import check_output_path
+    # before any work: not a folder, its folder exists, a .toml, not one of the inputs
+    check_output_path(out, "--out", suffixes=(".toml",), what="calibration TOML",
+                      inputs=[imu_path, segments_path])
     imu, part_segments, notes = read_calibration_input(imu_path, rate=rate,
                                                        accel_unit=accel_unit,
                                                        gyro_unit=gyro_unit)
@@ -142,6 +146,8 @@ def run_apply(imu_path: str | Path, calibration: str | Path, out: str | Path,
 
     A file without time column (the imucal session CSV) needs ``rate``: never a
     default, the written time stamps would silently be off."""
+    from ..io.atomic import check_output_path
+    check_output_path(out, "--out", what="IMU file", inputs=[imu_path, calibration])
     cal = load_calibration(calibration)
     imu = read_calibration_imu(imu_path, rate=rate, imu_axes=imu_axes, accel_unit=accel_unit,
                                gyro_unit=gyro_unit, require_rate=True)

@@ -44,6 +44,19 @@ __all__ = ["STANDARD_GRAVITY_SITE", "run_multi_position"]
 STANDARD_GRAVITY_SITE = 9.81
 
 
+#: Sliding window [s] of the static detector (its default), the shortest --init-static.
+DETECTION_WINDOW = 1.0
+
+
+def _check_init_static(init_static: float, t: np.ndarray) -> None:
+    """``--init-static`` must hold at least one detection window and fit in the record."""
+    span = float(t[-1] - t[0])
+    if not (math.isfinite(init_static) and DETECTION_WINDOW <= init_static <= span):
+        raise OptionError(f"expected an initial static length in [{DETECTION_WINDOW:g}, "
+                          f"{span:g}] s (one detection window .. the record), got "
+                          f"{float(init_static)!r}", "--init-static")
+
+
 def _triad(result) -> dict[str, Any]:
     c = result.calibration
     return {"matrix": c.matrix, "bias": c.bias, "sigma": c.sigma, "model": result.model,
@@ -92,6 +105,8 @@ def run_multi_position(imu_path: str | Path, out: str | Path | None = None, *,
         Unreadable input; no initial static interval; too few poses for the model;
         coplanar poses (named in the message).
     """
+    from ..io.plausibility import check_output_not_input
+    check_output_not_input(out, [imu_path])
     imu, _, notes = read_calibration_input(imu_path, rate=rate, accel_unit=accel_unit,
                                            gyro_unit=gyro_unit)
     t, w, f = imu.t, imu.gyro, imu.accel
@@ -101,6 +116,8 @@ def run_multi_position(imu_path: str | Path, out: str | Path | None = None, *,
     g = (gravity if gravity is not None else local_gravity(lat, alt) if lat is not None
          else STANDARD_GRAVITY_SITE)
     span = None if init_static is None else (float(t[0]), float(t[0]) + init_static)
+    if init_static is not None:
+        _check_init_static(float(init_static), t)
     det = detect_static_intervals(t, w, f, init_static=span, min_duration=min_duration)
     f_means = np.array([f[i0:i1].mean(axis=0) for _, _, i0, i1 in det.intervals])
     # the standard error of each pose's |f| from its own scatter (hand tremor turns f but

@@ -119,6 +119,11 @@ def run_reference(imu_path: str | Path, reference_path: str | Path,
     AlgorithmError
         The manoeuvre does not determine the parameters (named).
     """
+    from ..io.plausibility import check_output_not_input
+    check_output_not_input(out, [imu_path, reference_path])
+    # the options first: a bad vector is named before the records are read
+    lever_arm_m = _vector(lever_arm, "--lever-arm")
+    mounting_rad = _vector(mounting, "--mounting-used", math.pi / 180.0)
     used = load_imu(imu_path, imu_options)
     ref = load_imu(reference_path, reference_options)
     t, dth_r, dv_r = ref.increments()
@@ -127,7 +132,8 @@ def run_reference(imu_path: str | Path, reference_path: str | Path,
     if hi - lo < MIN_WINDOWS * window:
         raise InputError(f"the records overlap for {max(hi - lo, 0.0):.3g} s "
                          f"([{lo:.6g}, {hi:.6g}]); at least {MIN_WINDOWS} windows of "
-                         f"{window:g} s are needed (same time scale?)", file=str(imu_path))
+                         f"--window {window:g} s are needed (same time scale? a shorter "
+                         "--window?)", file=str(imu_path))
     keep = (t >= lo) & (t <= hi)
     t, dth_r, dv_r = t[keep], dth_r[keep], dv_r[keep]
     dth_r[0] = dv_r[0] = 0.0
@@ -137,8 +143,7 @@ def run_reference(imu_path: str | Path, reference_path: str | Path,
     try:
         res = calibrate_against_reference(
             t, dth_r, dv_r, dth_u, dv_u, window=window,
-            lever_arm=_vector(lever_arm, "--lever-arm"),
-            mounting=_vector(mounting, "--mounting-used", math.pi / 180.0),
+            lever_arm=lever_arm_m, mounting=mounting_rad,
             g_sensitivity=g_sensitivity)
     except ObservabilityError as exc:
         raise AlgorithmError(str(exc)) from None

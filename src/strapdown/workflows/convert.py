@@ -24,13 +24,13 @@ The output is written atomically; ``OUT`` equal to ``IN`` is refused.
 """
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Any
 
 from ..errors import InputError, OptionError
 from ..io._csv import atomic_text
 from ..io.load import ImuOptions, data_kind, load_gnss, load_imu, load_trajectory
+from ..io.plausibility import check_output_not_input
 from ..io.save import write_parquet_atomic, write_solution
 
 __all__ = ["KINDS", "run_convert"]
@@ -63,9 +63,7 @@ def run_convert(src: str | Path, dst: str | Path, *, what: str | None = None,
         the same file as ``src``.
     """
     src, dst = Path(src), Path(dst)
-    if dst.exists() and src.exists() and os.path.samefile(src, dst):
-        raise OptionError("OUT is the input file: choose another name (the input is never "
-                          "overwritten)", "OUT")
+    check_output_not_input(dst, [src], "OUT")
     if src.suffix.lower() in (".yaml", ".yml"):
         return _convert_yaml(src, dst)
     if what is not None and what not in KINDS:

@@ -472,8 +472,8 @@ def run_closed_form() -> tuple[list[dict[str, Any]], dict[str, pd.Series]]:
     for scen, (motion, duration, rate) in DEFAULT_SCENARIO.items():
         t = np.arange(int(round(duration * rate)) + 1) / rate
         for label, opts in ALGORITHMS.items():
-            gravity = "j2" if opts.get("nav_frame") == "eci" else "somigliana"
-            imu = motion.imu_increments(t, gravity=gravity)
+            # one gravity model (the navigator's default, normal gravity) in both frames
+            imu = motion.imu_increments(t, gravity="somigliana")
             cfg = NavigatorConfig(altitude="fixed" if scen.startswith("stat") else "free",
                                   **opts)
             est = navigate(imu, motion.pva(t[0]), cfg)

@@ -49,7 +49,6 @@ from __future__ import annotations
 
 import json
 import pickle
-import tomllib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -57,9 +56,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..config import ConfigError, Spec, validate
+from ..config import ConfigError, Spec, load_config
 from ..errors import InputError
 from ..io._csv import CsvTable, check_increasing, write_csv_atomic
+from ..io.atomic import check_output_path
 from ..io.trajectory_csv import parse_init, write_trajectory
 from ..mechanization.navigator import NavigatorConfig
 
@@ -78,8 +78,8 @@ def _block_schema(name: str) -> dict[str, Spec]:
     return {"preset": Spec(type=str, default=None, doc="triad_skew | cone6 | two_triads"),
             "axes": Spec(type=list, default=None, doc="(n, 3) sensor input axes"),
             "name": Spec(type=str, default=name),
-            "sigma": Spec(unit=u, bare_unit=u, min=0.0,
-                          doc=f"noise of one sensor's increment [{u}]")}
+            "sigma": Spec(unit=u, bare_unit=u, min=0.0, exclusive_min=True,
+                          doc=f"noise of one sensor's increment [{u}], > 0")}
 
 
 _SCHEMA: dict[str, Any] = {
@@ -170,14 +170,7 @@ def _make_block(table: Mapping[str, Any], name: str, source: str | None) -> Any:
 def load_diagnose_config(path: str | Path) -> DiagnoseConfig:
     """Load and validate the ``diagnose`` TOML (module docstring); errors name the key."""
     source = str(path)
-    try:
-        with open(path, "rb") as fh:
-            raw = tomllib.load(fh)
-    except FileNotFoundError:
-        raise ConfigError("configuration file not found", file=source) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"TOML syntax error: {exc}", file=source) from None
-    cfg = validate(raw, _SCHEMA, source)
+    cfg = load_config(path, _SCHEMA)
     blocks = {n: _make_block(cfg[f"{n}_block"], n, source) for n in BLOCK_NAMES}
     sigma = {n: float(cfg[f"{n}_block"]["sigma"]) for n in BLOCK_NAMES}
     nav = NavigatorConfig.from_mapping(cfg["navigator"] or {}, source=source)
@@ -380,6 +373,9 @@ def run_diagnose(imu_path: str | Path, config_path: str | Path, detector: str = 
     if (init is None) != (out is None):
         raise InputError("--init and --out go together (navigation with switch-over)",
                          file="--init" if init is None else "--out")
+    # before any work: not a folder, its folder exists, a .csv, not one of the inputs
+    check_output_path(out, "--out", suffixes=(".csv",), what="trajectory CSV",
+                      inputs=[imu_path, config_path, model])
     pva = parse_init(init) if init is not None else None
     cfg = load_diagnose_config(config_path)
     blocks = cfg.blocks

@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from ..config import ConfigError, Spec, load_config, validate
-from ..errors import AlgorithmError, InputError
+from ..errors import AlgorithmError, InputError, OptionError
 from ..io._csv import write_csv_atomic
 from ..io.detect import sniff
 from ..io.gnss_csv import (SIGMA_COLUMNS, SIGMA_VELOCITY_COLUMNS, VELOCITY_COLUMNS,
@@ -31,7 +31,7 @@ from ..io.mounting import apply_mounting
 from ..io.save import write_solution
 from ..io.trajectory_csv import parse_init, parse_init_partial
 from ..mechanization.navigator import (PVA_COLUMNS, TRAJECTORY_COLUMNS, Navigator,
-                                       NavigatorConfig, prepend_initial,
+                                       NavigatorConfig, prepend_initial, trajectory_frame,
                                        trajectory_with_initial)
 
 if TYPE_CHECKING:
@@ -99,62 +99,185 @@ def _calibrated(imu, calibration: str | Path):
 
 def run_navigate(imu_path: str | Path, init: str, out: str | Path,
                  config: NavigatorConfig, imu_axes: str = "FRD",
-                 chunk: int = 1_000_000, progress=None,
+                 chunk: int = 1 << 14, progress=None,
                  truth: str | Path | None = None,
                  calibration: str | Path | None = None,
                  imu_options: ImuOptions | None = None,
                  report: str | Path | None = None) -> dict[str, Any]:
     """Read an IMU record, navigate from ``init`` and write the trajectory.
 
-    The output (format by extension, :func:`strapdown.io.save.write_solution`)
-    is written atomically: on any error no file is left under ``out``. Returns
-    a summary (rows, duration, final state; with ``truth`` also the errors of
-    :func:`truth_metrics`). ``report``: folder of the HTML report.
+    Streamed (:mod:`strapdown.io.imu_stream`, :mod:`strapdown.io.save_stream`): the
+    record is read in chunks of ``chunk`` samples, each navigated, checked for a
+    non-finite state and appended to the output, so the peak memory does not grow
+    with the record (CSV and Parquet in and out; the other formats as those modules
+    say). The output (format by extension) is the file
+    :func:`strapdown.io.save.write_solution` writes for the whole trajectory, and it
+    is written atomically: on any error no file is left under ``out``. Returns a
+    summary (rows, duration, final state; with ``truth`` also the errors of
+    :func:`truth_metrics`, accumulated per chunk). ``report``: folder of the HTML
+    report, drawn from the trajectory decimated to at most :data:`REPORT_ROWS` rows.
     """
+    from ..io.imu_stream import open_imu_stream
+    from ..io.save_stream import SolutionStream
     pva = parse_init(init)
-    imu = read_imu_calibrated(imu_path, imu_axes, calibration, imu_options)
-    nav = Navigator(pva, config, imu.kind)
-    parts = []
-    n = len(imu.t)
+    stream = open_imu_stream(imu_path, imu_options or ImuOptions(axes=imu_axes), calibration)
+    first = stream.prefix()
+    t0 = float(first.t[0])
+    n_est = _samples_estimate(first.t, stream.t_last())
+    del first                    # served by stream.chunks, not kept for the run
     if progress is not None and hasattr(progress, "total"):
-        progress.total = n           # a JobProgress shows a bar over the samples
-    for start in range(0, n, chunk):
-        stop = min(n, start + chunk)
-        parts.append(nav.process_arrays(imu.t[start:stop], imu.gyro[start:stop],
-                                        imu.accel[start:stop]))
-        if progress is not None:
-            progress(stop - start)
-    rows = parts[0] if len(parts) == 1 else np.vstack(parts)
-    # the initial row and the navigator's rows in one array (no concatenation copies)
-    traj = trajectory_with_initial(pva, imu.t[0], rows)
-    finite = np.isfinite(rows).all(axis=1)
-    if not finite.all():
-        bad = rows[int(np.argmin(finite)), 0]
-        raise InputError(f"navigation diverged (non-finite state) at t = {bad:.6f} s",
-                         file=str(imu_path))
+        progress.total = n_est       # a JobProgress shows a bar over the samples
     truth_frame = load_trajectory(truth) if truth is not None else None
-    metrics = truth_metrics(traj, truth_frame) if truth is not None else None
-    traj.attrs.update(time_origin=imu.time_origin, gps_week=imu.gps_week)
-    write_solution(traj, out, name=Path(out).stem)
-    if report is not None:
-        from ..report.navigation_report import navigation_report
-        try:
-            navigation_report(report, trajectory=traj, truth=truth_frame,
+    metrics = _TruthMetrics(truth_frame, truth) if truth is not None else None
+    keep_every = max(1, -(-n_est // REPORT_ROWS)) if report is not None else 0
+    kept: list[pd.DataFrame] = []
+    nav = Navigator(pva, config, stream.kind)
+    n = 0
+    attrs = dict(time_origin=stream.time_origin, gps_week=stream.gps_week)
+    writer = SolutionStream(out, attrs, name=Path(out).stem)
+    last = None
+    with writer:
+        frames = [trajectory_with_initial(pva, t0, np.empty((0, 14)))]
+        for piece in stream.chunks(chunk):
+            rows = nav.process_arrays(piece.t, piece.gyro, piece.accel)
+            finite = np.isfinite(rows).all(axis=1)
+            if not finite.all():
+                bad = rows[int(np.argmin(finite)), 0]
+                raise InputError(f"navigation diverged (non-finite state) at t = {bad:.6f} s",
+                                 file=str(imu_path))
+            frames.append(trajectory_frame(rows))
+            for frame in frames:
+                if not len(frame):
+                    continue
+                writer.write(frame)
+                if metrics is not None:
+                    metrics.add(frame)
+                if keep_every:
+                    kept.append(frame.iloc[(-writer.rows + len(frame)) % keep_every::keep_every])
+                last = frame
+            frames = []
+            n += len(piece.t)
+            if progress is not None:
+                progress(len(piece.t))
+        summary_metrics = metrics.result() if metrics is not None else None
+        if report is not None:
+            from ..report.navigation_report import navigation_report
+            traj_r = pd.concat(kept)
+            traj_r.attrs.update(attrs)
+            navigation_report(report, trajectory=traj_r, truth=truth_frame,
                               title=f"strapdown navigate: {Path(imu_path).name}")
-        except BaseException:
-            Path(out).unlink(missing_ok=True)
-            raise
-    last = traj.iloc[-1]
-    summary = {"imu": str(imu_path), "kind": imu.kind, "samples": n, "mode": "inertial",
-               "rows": len(traj), "out": str(out), "t0": float(traj.index[0]),
-               "t1": float(traj.index[-1]),
+    row = last.iloc[-1]
+    summary = {"imu": str(imu_path), "kind": stream.kind, "samples": n, "mode": "inertial",
+               "rows": writer.rows, "out": str(out), "t0": t0, "t1": float(last.index[-1]),
                "config": {k: getattr(config, k) for k in config.__dataclass_fields__},
-               "final": {c: float(last[c]) for c in PVA_COLUMNS},
+               "final": {c: float(row[c]) for c in PVA_COLUMNS},
                "calibration": None if calibration is None else str(calibration),
                "report": None if report is None else str(Path(report) / "index.html")}
-    if metrics is not None:
-        summary["metrics"] = metrics
+    if summary_metrics is not None:
+        summary["metrics"] = summary_metrics
     return summary
+
+
+#: Most rows of the trajectory the HTML report of a streamed run is drawn from.
+REPORT_ROWS = 200_000
+
+
+def _samples_estimate(t_first: np.ndarray, t_last: float) -> int:
+    """Samples of a record from its first piece and the time of its last sample."""
+    if len(t_first) < 2 or not math.isfinite(t_last):
+        return len(t_first)
+    dt = float(np.median(np.diff(t_first)))
+    return max(len(t_first), int(round((t_last - float(t_first[0])) / dt)) + 1)
+
+
+class _ExactSum:
+    r"""The exact sum of non-negative doubles fed in pieces: each ``x = M 2^{e-53}``
+    (``M`` an integer of 53 bits) goes into a bin of its exponent as two integers of 27
+    and 26 bits (``np.bincount`` sums of at most 2^26 of them are exact in float64),
+    the bins into one Python integer. The mean is then correctly rounded
+    (``Fraction``), whatever the pieces (the rounding of ``np.mean`` depends on them)."""
+
+    _K = 1200
+
+    def __init__(self) -> None:
+        self.total = 0
+        self.n = 0
+
+    def add(self, x: np.ndarray) -> None:
+        x = np.asarray(x, dtype=float).ravel()
+        self.n += x.size
+        for lo in range(0, x.size, 1 << 25):
+            m, e = np.frexp(x[lo:lo + (1 << 25)])
+            big = (m * 9007199254740992.0).astype(np.int64)
+            idx = (e + 1100).astype(np.int64)
+            hi = np.bincount(idx, weights=(big >> 26).astype(float), minlength=2200)
+            low = np.bincount(idx, weights=(big & ((1 << 26) - 1)).astype(float),
+                              minlength=2200)
+            for i in np.flatnonzero((hi != 0) | (low != 0)):
+                mant = (int(hi[i]) << 26) + int(low[i])
+                self.total += mant << (int(i) - 1100 - 53 + self._K)
+
+    def mean(self) -> float:
+        from fractions import Fraction
+        return float(Fraction(self.total, self.n << self._K))
+
+
+class _TruthMetrics:
+    """:func:`truth_metrics` accumulated over trajectory chunks (same rows compared,
+    the RMS from the exact sum of squares, the maximum)."""
+
+    _KEYS = ("pos_horizontal_m", "pos_vertical_m", "vel_horizontal_mps", "vel_vertical_mps",
+             "heading_deg", "attitude_deg")
+
+    def __init__(self, truth: pd.DataFrame, truth_path) -> None:
+        self.truth = truth
+        self.path = truth.attrs.get("source", "truth") if truth_path is None or \
+            isinstance(truth_path, pd.DataFrame) else truth_path
+        self.sums = {k: _ExactSum() for k in self._KEYS}
+        self.max = {k: 0.0 for k in self._KEYS}
+        self.rows = 0
+        self.span = [math.nan, math.nan]
+
+    def add(self, traj: pd.DataFrame) -> None:
+        from ..analysis.metrics import interpolate_trajectory, trajectory_errors
+        if not len(traj):
+            return
+        tt = self.truth.index.to_numpy(float)
+        times = traj.index.to_numpy(float)
+        if self.rows == 0 and math.isnan(self.span[0]):
+            self.span[0] = float(times[0])
+        self.span[1] = float(times[-1])
+        keep = (times >= tt[0] - 1e-9) & (times <= tt[-1] + 1e-9)
+        if not keep.any():
+            return
+        est = traj[keep]
+        ref = interpolate_trajectory(self.truth, np.clip(est.index.to_numpy(float), tt[0],
+                                                         tt[-1]))
+        ref.index = est.index
+        err = trajectory_errors(est, ref)
+        arcsec_deg = 1.0 / 3600.0
+        values = {"pos_horizontal_m": np.hypot(err["north"], err["east"]).to_numpy(),
+                  "pos_vertical_m": err["down"].to_numpy(),
+                  "vel_horizontal_mps": np.hypot(err["VN"], err["VE"]).to_numpy(),
+                  "vel_vertical_mps": err["VD"].to_numpy(),
+                  "heading_deg": err["att_d"].to_numpy() * arcsec_deg,
+                  "attitude_deg": err["att_err"].to_numpy() * arcsec_deg}
+        for k, x in values.items():
+            self.sums[k].add(x ** 2)
+            self.max[k] = max(self.max[k], float(np.max(np.abs(x))))
+        self.rows += int(keep.sum())
+
+    def result(self) -> dict[str, Any]:
+        if self.rows == 0:
+            raise InputError("truth trajectory does not overlap the output times "
+                             f"[{self.span[0]!r}, {self.span[1]!r}] s", file=str(self.path))
+        out: dict[str, Any] = {
+            "truth": str(self.path), "compared_rows": self.rows,
+            "method": "truth interpolated to the output times (linear position/velocity, "
+                      "slerp attitude)"}
+        for k in self._KEYS:
+            out[k] = {"rms": float(np.sqrt(self.sums[k].mean())), "max": self.max[k]}
+        return out
 
 
 # ============================================================================ aided (INS/GNSS)
@@ -221,13 +344,13 @@ def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
                           doc="GNSS antenna in body axes FRD (default: unknown, estimated "
                               "from 0 with sigma_lever_arm 1 m)"),
         "gate": Spec(type=bool, default=True, doc="chi-square gate on (false: no gate)"),
-        "gate_probability": Spec(type=float, default=0.9999, min=1e-12, max=1 - 1e-15),
+        "gate_probability": Spec(type=float, default=0.9999, min=0.0, exclusive_min=True, max=1 - 1e-15),
         "output_every": Spec(type=int, default=1, min=1),
-        "gnss_sigma_horizontal": Spec(unit="m", default=None, min=1e-12,
+        "gnss_sigma_horizontal": Spec(unit="m", default=None, min=0.0, exclusive_min=True,
                                       doc="GNSS σ N/E when the file has no sigma columns"),
-        "gnss_sigma_vertical": Spec(unit="m", default=None, min=1e-12,
+        "gnss_sigma_vertical": Spec(unit="m", default=None, min=0.0, exclusive_min=True,
                                     doc="GNSS σ D when the file has no sigma columns"),
-        "gnss_sigma_velocity": Spec(unit="m/s", default=None, min=1e-12,
+        "gnss_sigma_velocity": Spec(unit="m/s", default=None, min=0.0, exclusive_min=True,
                                     doc="GNSS velocity σ when the file has velocity but no "
                                         "velocity sigma columns"),
         "use_velocity": Spec(type=bool, default=True, doc="use GNSS velocity when present"),
@@ -235,7 +358,7 @@ def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
                       doc="stale (repeated) GNSS epochs"),
         "nhc": Spec(type=bool, default=False, doc="land-vehicle non-holonomic constraint"),
         "nhc_interval": Spec(unit="s", default="0.2 s", min=1e-6, doc="NHC update interval"),
-        "nhc_sigma": Spec(unit="m/s", default="0.1 m/s", min=1e-12,
+        "nhc_sigma": Spec(unit="m/s", default="0.1 m/s", min=0.0, exclusive_min=True,
                           doc="NHC σ of the lateral and vertical velocity"),
         "wheel_lever_arm": Spec(type=list, unit="m", length=3, default=["0 m", "0 m", "0 m"],
                                 doc="odometer/NHC wheel point in body axes FRD"),
@@ -243,24 +366,24 @@ def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
                                  default=["0 deg", "0 deg", "0 deg"],
                                  doc="roll, pitch, heading of the IMU in the vehicle (NHC, "
                                      "odometer)"),
-        "odometer_sigma": Spec(unit="m/s", default="0.1 m/s", min=1e-12,
+        "odometer_sigma": Spec(unit="m/s", default="0.1 m/s", min=0.0, exclusive_min=True,
                                doc="odometer σ when the file has no sigma_speed column"),
         "misalignment": Spec(type=bool, default=False,
                              doc="estimate the 12 sensor-axis couplings"),
-        "sigma_misalignment": Spec(unit="rad", default="1 mrad", min=1e-15),
+        "sigma_misalignment": Spec(unit="rad", default="1 mrad", min=0.0, exclusive_min=True),
         "estimate_lever_arm": Spec(type=bool, default=None,
                                    doc="estimate the error of lever_arm (3 states; default: "
                                        "when lever_arm is not given)"),
-        "sigma_lever_arm": Spec(unit="m", default=None, min=1e-15,
+        "sigma_lever_arm": Spec(unit="m", default=None, min=0.0, exclusive_min=True,
                                 doc="initial sigma of the lever-arm error (default 0.1 m for a "
                                     "given lever_arm, 1 m for an unknown one)"),
         "latency": Spec(unit="s", default="0 s", doc="GNSS latency used (fix at t is the "
                                                      "antenna at t - latency)"),
         "estimate_latency": Spec(type=bool, default=False, doc="estimate the latency error"),
-        "sigma_latency": Spec(unit="s", default="50 ms", min=1e-15),
+        "sigma_latency": Spec(unit="s", default="50 ms", min=0.0, exclusive_min=True),
         "zupt": Spec(type=str, default="off", choices=("off", "detect"),
                      doc="zero-velocity updates at standstills detected from the IMU"),
-        "zupt_sigma": Spec(unit="m/s", default="0.02 m/s", min=1e-12, doc="ZUPT σ per axis"),
+        "zupt_sigma": Spec(unit="m/s", default="0.02 m/s", min=0.0, exclusive_min=True, doc="ZUPT σ per axis"),
         "zupt_rate": Spec(unit="Hz", default="10 Hz", min=1e-6, doc="ZUPT epochs per second"),
         "zupt_window": Spec(unit="s", default="0.5 s", min=1e-6, doc="detector window"),
         "zupt_noise_scale": Spec(type=float, default=3.0, min=1e-6,
@@ -271,9 +394,12 @@ def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
         if isinstance(raw.get(key), (list, tuple)):
             schema[key] = Spec(type=list, unit=unit, length=3, default=None)
         else:
-            schema[key] = Spec(unit=unit, default=None, min=1e-15)
+            schema[key] = Spec(unit=unit, default=None, min=0.0, exclusive_min=True)
     for key, (unit, doc) in _SCALARS.items():
-        schema[key] = Spec(unit=unit, default=None, min=0.0, doc=doc)
+        # a noise density of zero is no model of a real sensor (and a singular Q); a zero
+        # initial bias or scale-factor σ is a sensor calibrated to that error: allowed
+        schema[key] = Spec(unit=unit, default=None, min=0.0,
+                           exclusive_min=key in ("arw", "vrw"), doc=doc)
     return schema
 
 
@@ -294,8 +420,10 @@ def load_navigate_config(path: str | Path | None, *, integration: bool = True
         try:
             with open(path, "rb") as fh:
                 raw = tomllib.load(fh)
-        except (OSError, tomllib.TOMLDecodeError):
-            raw = {}     # load_config below reports it with file and line
+        except (OSError, ValueError):
+            # unreadable, not UTF-8 or not TOML (TOMLDecodeError and UnicodeDecodeError
+            # are ValueErrors): load_config below reports it with file and line
+            raw = {}
     integ_raw = raw.get("integration", {})
     if integration or "integration" in raw:
         integ_schema: Any = _integration_schema(integ_raw if isinstance(integ_raw, Mapping)
@@ -464,6 +592,21 @@ _GNSS_VALUES = ("lat", "lon", "alt") + SIGMA_COLUMNS + VELOCITY_COLUMNS + SIGMA_
 _GNSS_USED = _GNSS_VALUES + ("stale", "t_received")
 
 
+def check_gnss_against_init(given: Mapping[str, Any], gnss: pd.DataFrame, ginfo: dict,
+                            gnss_path: str | Path, t0: float) -> None:
+    """The GNSS file against the rest of the run, before the filter starts: the first fix
+    near the ``--init`` position when one was given
+    (:func:`strapdown.io.plausibility.check_init_against_gnss`, an :class:`InputError`
+    naming both), and each warning of the file's own checks (``ginfo["checks"]``:
+    σ far below the fixes' scatter, angles that may be radians) issued once."""
+    from ..io.plausibility import check_init_against_gnss
+    if given.get("lat") is not None and given.get("lon") is not None and len(gnss):
+        pva = {k: (0.0 if v is None else float(v)) for k, v in given.items()}
+        check_init_against_gnss(pva, gnss, gnss_path, t0=t0)
+    for text in ginfo.get("checks") or []:
+        warnings.warn(f"{gnss_path}: {text}", UserWarning, stacklevel=3)
+
+
 def prepare_gnss(path: str | Path, t0: float, t1: float, table: Mapping[str, Any], *,
                  time_origin: str | None = None, gps_week: int | None = None,
                  fmt: str | None = None, date: str | None = None
@@ -476,7 +619,10 @@ def prepare_gnss(path: str | Path, t0: float, t1: float, table: Mapping[str, Any
     outside the IMU span ``[t0, t1]`` are dropped and counted
     (``info["outside_imu_span"]``; none left is an error that shows both
     spans); missing σ columns are filled from ``gnss_sigma_*`` (else an error),
-    and stale epochs are dropped unless ``stale = "use"``.
+    and stale epochs are dropped unless ``stale = "use"``. The fixes used then pass
+    :func:`strapdown.io.plausibility.check_gnss_frame` (radians, ranges, speeds
+    against the velocity columns: errors); its warnings (σ below the scatter)
+    are ``info["checks"]``, a list of strings.
     """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", StaleEpochWarning)
@@ -543,6 +689,8 @@ def prepare_gnss(path: str | Path, t0: float, t1: float, table: Mapping[str, Any
     info["velocity"] = bool(has_vel)
     if table.get("stale", "drop") == "drop" and info["stale"]:
         gnss = gnss[~gnss["stale"].to_numpy()]
+    from ..io.plausibility import check_gnss_frame
+    info["checks"] = check_gnss_frame(gnss, str(path))
     info["used_epochs"] = len(gnss)
     if len(gnss) == 0:
         raise InputError("no usable GNSS epochs", file=str(path))
@@ -584,9 +732,10 @@ def _sensor_class(t, dth, dv, gnss: pd.DataFrame, states: int):
     return select_sensor_class(ev, states)
 
 
-def _apply_time_offset(t, dth, dv, gnss: pd.DataFrame, value: str | float
-                       ) -> tuple[pd.DataFrame, dict[str, Any]]:
-    """GNSS time tags minus the offset (``"auto"``: estimated, applied when usable)."""
+def _apply_time_offset(t, dth, dv, gnss: pd.DataFrame, value: str | float,
+                       t_end: float | None = None) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """GNSS time tags minus the offset (``"auto"``: estimated, applied when usable);
+    the epochs kept are those in ``[t[0], t_end]`` (default ``t[-1]``)."""
     if str(value).strip().lower() == "auto":
         from ..estimation.time_offset import estimate_time_offset
         est = estimate_time_offset(t, dth, dv, gnss)
@@ -607,7 +756,11 @@ def _apply_time_offset(t, dth, dv, gnss: pd.DataFrame, value: str | float
         info = {"offset": offset, "method": "given", "applied": True}
     g = gnss.copy()
     g.index = pd.Index(g.index.to_numpy(float) - offset, name=gnss.index.name)
-    g = g[(g.index >= t[0]) & (g.index <= t[-1])]
+    g = g[(g.index >= t[0]) & (g.index <= (t[-1] if t_end is None else t_end))]
+    if len(g) == 0:
+        raise OptionError(f"{offset:g} s leaves no GNSS epoch inside the IMU record; "
+                          "expected the GNSS time-tag latency (typically well under 1 s)",
+                          "--time-offset")
     return g, info
 
 
@@ -630,38 +783,14 @@ def truth_metrics(traj: pd.DataFrame, truth_path: str | Path | pd.DataFrame
     [m/s], heading error (the down component of the NED attitude error) and
     total attitude error angle [deg].
     """
-    from ..analysis.metrics import interpolate_trajectory, trajectory_errors
     if isinstance(truth_path, pd.DataFrame):
         truth = truth_path
         truth_path = truth.attrs.get("source", "truth")
     else:
         truth = load_trajectory(truth_path)
-    tt = truth.index.to_numpy(float)
-    times = traj.index.to_numpy(float)
-    keep = (times >= tt[0] - 1e-9) & (times <= tt[-1] + 1e-9)
-    if not keep.any():
-        raise InputError("truth trajectory does not overlap the output times "
-                         f"[{times[0]!r}, {times[-1]!r}] s", file=str(truth_path))
-    est = traj[keep]
-    ref = interpolate_trajectory(truth, np.clip(est.index.to_numpy(float), tt[0], tt[-1]))
-    ref.index = est.index
-    err = trajectory_errors(est, ref)
-    arcsec_deg = 1.0 / 3600.0
-
-    def stats(x: np.ndarray) -> dict[str, float]:
-        return {"rms": float(np.sqrt(np.mean(x ** 2))), "max": float(np.max(np.abs(x)))}
-
-    return {
-        "truth": str(truth_path), "compared_rows": int(keep.sum()),
-        "method": "truth interpolated to the output times (linear position/velocity, slerp "
-                  "attitude)",
-        "pos_horizontal_m": stats(np.hypot(err["north"], err["east"]).to_numpy()),
-        "pos_vertical_m": stats(err["down"].to_numpy()),
-        "vel_horizontal_mps": stats(np.hypot(err["VN"], err["VE"]).to_numpy()),
-        "vel_vertical_mps": stats(err["VD"].to_numpy()),
-        "heading_deg": stats(err["att_d"].to_numpy() * arcsec_deg),
-        "attitude_deg": stats(err["att_err"].to_numpy() * arcsec_deg),
-    }
+    acc = _TruthMetrics(truth, truth_path)
+    acc.add(traj)
+    return acc.result()
 
 
 def sidecar_paths(out: str | Path) -> dict[str, Path]:
@@ -718,8 +847,453 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
                        baro_path: str | Path | None = None,
                        report: str | Path | None = None,
                        gnss_format: str | None = None, gnss_date: str | None = None,
+                       progress=None, chunk: int = 1 << 14) -> dict[str, Any]:
+    """INS/GNSS navigation: read the inputs, run the integration, write the outputs.
+
+    Streamed (closed loop without smoothing, no ZUPT detection): the IMU record is
+    read in chunks of ``chunk`` samples (:func:`strapdown.io.imu_stream.open_imu_stream`),
+    fed to :func:`strapdown.estimation.integration.integrate_stream`, and the
+    trajectory rows, with the corrected GNSS-epoch rows merged in as
+    :func:`_merge_epochs` does, go to the output as they come
+    (:class:`strapdown.io.save_stream.SolutionStream`); the per-epoch frames (σ,
+    innovations, rejected, events, sensor errors) stay in memory. The settings taken
+    from the data -- the sensor class from the static start, the automatic
+    initialisation, ``--time-offset auto`` and the IMU interval of the covariance
+    steps -- are computed on the record's first piece
+    (:data:`strapdown.io.imu_stream.PREFIX_SAMPLES` samples, 10.9 min at 200 Hz): the
+    whole record when it is shorter, so such a record gives what the in-memory run
+    gave; a documented prefix rather than a first pass over the file, because each of
+    them looks at the start of the record (a static start, the first fixes) and a
+    second pass would double the reading time (the tests on the recorded data --
+    the Kingston drive, the rtklib walk -- give the same results with this piece as
+    with 2^19 samples). ``[integration] smooth`` (RTS needs
+    every epoch's covariances), ``feedback = "open"`` (the output is the epochs) and
+    ``zupt = "detect"`` (the standstill detector looks at the whole record) run in
+    memory (:func:`_run_navigate_aided_memory`).
+
+    ``init``: the ``--init`` text; None, ``auto`` or a partial line start by
+    :func:`strapdown.alignment.auto.auto_initialize`. ``time_offset``: ``"auto"`` or
+    seconds. Outputs, sidecars and the other arguments: as described in
+    :func:`_run_navigate_aided_memory`.
+    """
+    table = dict(integration)
+    table.update({k: v for k, v in overrides.items() if v is not None})
+    args = dict(imu_path=imu_path, init=init, gnss_path=gnss_path, out=out,
+                navigator=navigator, integration=integration, overrides=overrides,
+                imu_axes=imu_axes, truth=truth, source=source, odometer_path=odometer_path,
+                calibration=calibration, time_offset=time_offset, imu_options=imu_options,
+                baro_path=baro_path, report=report, gnss_format=gnss_format,
+                gnss_date=gnss_date, progress=progress)
+    if table.get("smooth") or table.get("feedback", "closed") != "closed" or \
+            integration.get("zupt", "off") == "detect":
+        return _run_navigate_aided_memory(**args)
+    return _run_navigate_aided_stream(chunk=chunk, **args)
+
+
+def _increments_of(chunks, kind: str):
+    """``(t, dtheta, dv)`` pieces of :class:`ImuChunk` pieces (rates: the trapezoid rule
+    of :meth:`ImuData.increments` with the sample before each piece)."""
+    prev = None
+    for piece in chunks:
+        t, g, a = piece.t, piece.gyro, piece.accel
+        if kind == "increments":
+            yield t, g, a
+            continue
+        if prev is None:
+            tt, gg, aa = t, g, a
+        else:
+            tt = np.concatenate(([prev[0]], t))
+            gg, aa = np.vstack((prev[1], g)), np.vstack((prev[2], a))
+        dt = np.diff(tt)[:, None]
+        out = []
+        for x in (gg, aa):
+            inc = np.zeros_like(x)
+            inc[1:] = 0.5 * (x[1:] + x[:-1]) * dt
+            out.append(inc if prev is None else inc[1:])
+        prev = (t[-1], g[-1:], a[-1:])
+        yield t, out[0], out[1]
+
+
+def _skip(pieces, k0: int):
+    """The pieces without the first ``k0`` samples."""
+    for t, g, a in pieces:
+        if k0 >= len(t):
+            k0 -= len(t)
+            continue
+        yield t[k0:], g[k0:], a[k0:]
+        k0 = 0
+
+
+class _EpochMerge:
+    """The closed-loop output in time order, as :func:`_merge_epochs` makes it from the
+    whole trajectory: navigator rows within ``tol`` of an epoch replaced by the epoch
+    rows, of equal times the last. Rows earlier than a cut that no later row can
+    reach (the last navigator row so far, minus 1 µs: later rows and events are at or
+    after it) are final and written."""
+
+    def __init__(self, first: pd.DataFrame, write, tol: float = 1e-9) -> None:
+        self.traj = [first]
+        self.eps: list[pd.DataFrame] = []
+        self.n_ep = 0
+        self.done_te = np.empty(0)
+        self.write = write
+        self.tol = tol
+        self.last = None
+
+    def rows(self, out: np.ndarray) -> None:
+        self.traj.append(trajectory_frame(out))
+
+    def step(self, ep: np.ndarray, final: bool) -> None:
+        """Take the epoch rows made since the last step (``(k, 11)``, the navigator
+        form, :func:`strapdown.estimation.integration.take_epochs`) and write the rows
+        that are final (all of them with ``final``)."""
+        from .. import rotation as rot
+        self.n_ep += len(ep)
+        if len(ep):
+            rph = np.column_stack(rot.rph_from_quat(ep[:, 7:11]))
+            self.eps.append(trajectory_frame(np.hstack([ep, rph])))
+        tr = pd.concat(self.traj) if len(self.traj) > 1 else self.traj[0]
+        ep_f = (pd.concat(self.eps) if len(self.eps) > 1 else self.eps[0]) if self.eps \
+            else None
+        t_tr = tr.index.to_numpy(float)
+        cut = math.inf if final else (float(t_tr[-1]) - 1e-6 if len(t_tr) else -math.inf)
+        t_ep = ep_f.index.to_numpy(float) if ep_f is not None else np.empty(0)
+        n_tr, n_ep = int(np.searchsorted(t_tr, cut)), int(np.searchsorted(t_ep, cut))
+        if n_tr == 0 and n_ep == 0:
+            return
+        e_all = np.concatenate((self.done_te, t_ep))
+        tr_f = t_tr[:n_tr]
+        near = np.zeros(n_tr, dtype=bool)
+        if e_all.size:
+            j = np.searchsorted(e_all, tr_f)
+            near |= np.abs(tr_f - e_all[np.clip(j, 0, e_all.size - 1)]) <= self.tol
+            near |= np.abs(tr_f - e_all[np.clip(j - 1, 0, e_all.size - 1)]) <= self.tol
+        keep = ~near
+        vals_tr = tr.to_numpy()[:n_tr][keep]
+        vals_ep = ep_f.to_numpy()[:n_ep] if ep_f is not None else np.empty((0, 13))
+        t = np.concatenate((tr_f[keep], t_ep[:n_ep]))
+        order = np.argsort(t, kind="stable")
+        ts = t[order]
+        lastm = np.ones(len(ts), dtype=bool)
+        lastm[:-1] = ts[1:] != ts[:-1]
+        take = order[lastm]
+        vals = np.concatenate((vals_tr, vals_ep))[take]
+        frame = pd.DataFrame(vals, columns=TRAJECTORY_COLUMNS,
+                             index=pd.Index(ts[lastm], name="t"))
+        self.done_te = np.concatenate((self.done_te, t_ep[:n_ep]))[-64:]
+        self.traj = [tr.iloc[n_tr:]]
+        self.eps = [ep_f.iloc[n_ep:]] if ep_f is not None and n_ep < len(ep_f) else []
+        if len(frame):
+            self.write(frame)
+            self.last = frame
+
+
+def _write_sidecar(frame: pd.DataFrame, path: Path, block_rows: int = 4096) -> None:
+    """:func:`write_csv_atomic` (``%.17g``) of a per-epoch frame, the same bytes, with
+    the memory of a block of rows: a frame of numbers and one text column (the
+    ``type`` of the innovations) is rendered by the compiled renderer with the text
+    replaced by its code, then each line's code by the quoted text. Python's row-wise
+    formatting of a mixed frame holds every cell as a Python object and the text of
+    65 536 rows (about 50 MB for the innovations of a day at 1 Hz); any other frame
+    goes to :func:`write_csv_atomic`."""
+    from ..io._csv import _csv_quote, atomic_binary
+    from ..io._csv_fast import render_columns
+    names = [str(c) for c in frame.columns]
+    kinds = [frame.iloc[:, j].dtype.kind for j in range(frame.shape[1])]
+    text = [j for j, k in enumerate(kinds) if k not in "fiub"]
+    if len(frame) == 0 or len(text) != 1:
+        write_csv_atomic(frame, path, "%.17g")
+        return
+    j = text[0]
+    values = frame.iloc[:, j]
+    if values.isna().any() or not all(isinstance(v, str) for v in set(values)):
+        write_csv_atomic(frame, path, "%.17g")
+        return
+    cat = pd.Categorical(values.to_numpy(dtype=object))
+    labels = [_csv_quote(str(v)).encode("utf-8") for v in cat.categories]
+    columns = [np.asarray(frame.iloc[:, c].to_numpy()) if c != j
+               else cat.codes.astype(np.int64) for c in range(frame.shape[1])]
+    del cat
+    with atomic_binary(path) as fh:
+        fh.write((",".join(_csv_quote(n) for n in names) + "\n").encode("utf-8"))
+        for piece in render_columns(columns, chunk_rows=block_rows):
+            out = []
+            for line in bytes(piece).split(b"\n")[:-1]:
+                fields = line.split(b",", j + 1)
+                fields[j] = labels[int(fields[j])]
+                out.append(b",".join(fields))
+            out.append(b"")
+            fh.write(b"\n".join(out))
+
+
+def _run_navigate_aided_stream(imu_path, init, gnss_path, out, navigator, integration,
+                               overrides, imu_axes, truth, source, odometer_path,
+                               calibration, time_offset, imu_options, baro_path, report,
+                               gnss_format, gnss_date, progress, chunk) -> dict[str, Any]:
+    """The streamed :func:`run_navigate_aided` (see there)."""
+    from ..estimation.integration import (IntegrationHealthWarning, integrate_stream,
+                                          state_names, take_epochs)
+    from ..io.imu_stream import open_imu_stream
+    from ..io.save_stream import SolutionStream
+    for key in navigator:
+        if key != "coning_samples":
+            raise ConfigError("with --gnss only [navigator] coning_samples is used; remove "
+                              f"'{key}'", file=source, key=f"navigator.{key}")
+    given = parse_init_partial(init if init is not None else "auto")
+    stream = open_imu_stream(imu_path, imu_options or ImuOptions(axes=imu_axes), calibration)
+    first = stream.prefix()
+    t_end = stream.t_last()
+    t, dth, dv = next(_increments_of([first], stream.kind))
+    gnss, ginfo = prepare_gnss(gnss_path, float(t[0]), t_end, integration,
+                               time_origin=stream.time_origin, gps_week=stream.gps_week,
+                               fmt=gnss_format, date=gnss_date)
+    cfg, sensor_info = data_integration_config(
+        t, dth, dv, gnss, integration, overrides, source=source,
+        coning_samples=overrides.get("coning_samples") or navigator.get("coning_samples"))
+    offset_info = None
+    if time_offset is not None:
+        gnss, offset_info = _apply_time_offset(t, dth, dv, gnss, time_offset, t_end=t_end)
+    check_gnss_against_init(given, gnss, ginfo, gnss_path, float(t[0]))
+    init_info: dict[str, Any] = {"given": given}
+    k0 = 0
+    if all(v is not None for v in given.values()):
+        pva = {k: float(v) for k, v in given.items()}
+        init_info["method"] = "given"
+        if integration.get("sigma_att") is None:
+            cfg = replace(cfg, sigma_att=GIVEN_ATTITUDE_SIGMA)
+    else:
+        from ..alignment.auto import auto_initialize
+        auto = auto_initialize(t, dth, dv, gnss, given=given, arw=cfg.arw, vrw=cfg.vrw,
+                               gyro_bias=cfg.sigma_gyro_bias,
+                               accel_bias=cfg.sigma_accel_bias, lever_arm=cfg.lever_arm)
+        pva = auto.pva0
+        cfg = replace(cfg, sigma_pos=tuple(auto.sigma_pos), sigma_vel=tuple(auto.sigma_vel),
+                      sigma_att=tuple(auto.sigma_att))
+        k0 = int(np.searchsorted(t, auto.t_start - 1e-9))
+        gnss = gnss[gnss.index.to_numpy(float) > t[k0]]
+        if len(gnss) == 0:
+            raise InputError("no GNSS epoch after the initialisation time "
+                             f"{float(t[k0]):.3f} s", file=str(gnss_path))
+        init_info.update(method=auto.method, t_start=float(t[k0]), line=auto.init_line(),
+                         report=auto.report)
+    t_start = float(t[k0])
+    dt_imu = float(np.median(np.diff(t[k0:])))
+    odometer, n_odo = None, 0
+    if odometer_path is not None:
+        from ..io.odometer_csv import read_odometer
+        odometer = read_odometer(odometer_path)
+        n_odo = len(odometer)
+        odometer = odometer[(odometer.index >= t_start) & (odometer.index <= t_end)]
+    baro, n_baro = None, 0
+    if baro_path is not None:
+        from ..io.baro_csv import read_baro
+        baro = read_baro(baro_path)
+        n_baro = len(baro)
+        baro = baro[(baro.index > t_start) & (baro.index <= t_end)]
+        if "sigma_alt" not in baro.columns:
+            baro = baro.assign(sigma_alt=BARO_SIGMA)
+    n_est = _samples_estimate(first.t, t_end)
+    del t, dth, dv, first        # served by stream.chunks, not kept for the run
+    truth_frame = load_trajectory(truth) if truth is not None else None
+    metrics = _TruthMetrics(truth_frame, truth) if truth is not None else None
+    attrs = dict(time_origin=stream.time_origin, gps_week=stream.gps_week)
+    writer = SolutionStream(out, attrs, name=Path(out).stem)
+    keep_every = max(1, -(-n_est // REPORT_ROWS)) if report is not None else 0
+    kept: list[pd.DataFrame] = []
+
+    def emit(frame: pd.DataFrame) -> None:
+        values = frame.to_numpy()
+        ok = np.isfinite(values).all(axis=1)
+        if not ok.all():
+            bad = frame.index[int(np.argmin(ok))]
+            raise AlgorithmError(f"integration diverged (non-finite state) at t = {bad:.6f} s")
+        before = writer.rows
+        writer.write(frame)
+        if metrics is not None:
+            metrics.add(frame)
+        if keep_every:
+            kept.append(frame.iloc[(-before) % keep_every::keep_every])
+
+    merge = _EpochMerge(trajectory_with_initial(pva, t_start, np.empty((0, 14))), emit)
+    pieces = _skip(_increments_of(stream.chunks(chunk), stream.kind), k0)
+    side = sidecar_paths(out)
+    written: list[Path] = []
+    spool = None
+    try:
+        # the σ, sensor errors, innovations and rejected rows go to their files as they
+        # come; kept whole only for what needs the series (the report, an output format
+        # written in memory, which also takes the σ)
+        spool = _SidecarSpool(side, state_names(cfg.error_model()),
+                              keep=report is not None or writer.mode == "memory")
+
+        def on_chunk(run, final: bool) -> None:
+            frames = take_epochs(run)
+            merge.step(frames.pop("epochs"), final)
+            spool.take(frames)
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", IntegrationHealthWarning)
+            res = integrate_stream(pieces, gnss, pva, cfg, dt_imu=dt_imu, t_end=t_end,
+                                   sink=merge.rows, baro=baro, odometer=odometer,
+                                   progress=progress, n_total=n_est - k0,
+                                   on_chunk=on_chunk)
+        metrics_out = metrics.result() if metrics is not None else None
+        events = res.events.assign(states=[";".join(map(str, v)) for v in res.events["states"]],
+                                   info=[json.dumps(v) for v in res.events["info"]])
+        written.extend(spool.close())
+        _write_sidecar(events, side["events"])
+        written.append(side["events"])
+        kept_sigma = spool.frame("sigma", res.sigma)
+        if report is not None:
+            from ..report.navigation_report import navigation_report
+            traj_r = pd.concat(kept)
+            traj_r.attrs.update(attrs)
+            written.append(navigation_report(
+                report, trajectory=traj_r, sigma=kept_sigma,
+                innovations=spool.frame("innovations", res.innovations),
+                sensor_errors=spool.frame("sensor_errors", res.sensor_errors),
+                events=res.events, health=res.health, gnss=gnss,
+                truth=truth_frame, title=f"strapdown navigate: {Path(imu_path).name}"))
+        writer.close(sigma=kept_sigma)
+    except BaseException:
+        writer.abort()
+        if spool is not None:
+            spool.abort()
+        for p in written:
+            p.unlink(missing_ok=True)
+        raise
+    counts = {typ: dict(zip(("accepted", "rejected"), spool.counts[typ]))
+              for typ in sorted(spool.counts)}
+    last = merge.last.iloc[-1]
+    summary = {
+        "imu": str(imu_path), "kind": stream.kind, "samples": int(res.timing["imu_samples"]),
+        "gnss": str(gnss_path),
+        "gnss_epochs": ginfo["epochs"], "gnss_epochs_used": ginfo["used_epochs"],
+        "gnss_stale": ginfo["stale"], "gnss_velocity": ginfo["velocity"],
+        "odometer": None if odometer_path is None else str(odometer_path),
+        "calibration": None if calibration is None else str(calibration),
+        "odometer_epochs": n_odo, "baro": None if baro_path is None else str(baro_path),
+        "baro_epochs": n_baro, "baro_epochs_used": 0 if baro is None else len(baro),
+        "gnss_outside_imu_span": ginfo["outside_imu_span"],
+        "gnss_time_scale": ginfo["time_scale"], "gnss_checks": list(ginfo.get("checks") or []),
+        "report": None if report is None else str(Path(report) / "index.html"),
+        "odometer_epochs_used": 0 if odometer is None else len(odometer),
+        "zupt_standstills": 0, "zupt_epochs": 0,
+        "mode": "aided", "output": "closed-loop", "rows": writer.rows, "out": str(out),
+        "sidecars": {k: str(v) for k, v in side.items()},
+        "t0": t_start, "t1": float(merge.last.index[-1]),
+        "filter": cfg.filter, "states": cfg.states, "feedback": cfg.feedback,
+        "smooth": False,
+        "measurements": {"accepted": int(sum(c[0] for c in spool.counts.values())),
+                         "rejected": int(spool.streams["rejected"].rows), "by_type": counts},
+        "config": {f.name: (asdict(getattr(cfg, f.name)) if is_dataclass(getattr(cfg, f.name))
+                            else getattr(cfg, f.name)) for f in fields(cfg)},
+        "timing": res.timing,
+        "covariance_repairs": res.diagnostics.get("covariance_repairs", 0),
+        "final": {c: float(last[c]) for c in PVA_COLUMNS},
+        "final_sigma": {str(c): float(v) for c, v in spool.last_sigma.items()}
+        if spool.last_sigma is not None else {},
+        "init": init_info, "time_offset": offset_info, "sensor": sensor_info,
+        "health": res.health,
+    }
+    if metrics_out is not None:
+        summary["metrics"] = metrics_out
+    return summary
+
+
+class _SidecarSpool:
+    """The per-epoch sidecars of a streamed aided run, written as the run goes.
+
+    ``<stem>_sigma.csv``, ``_sensor_errors.csv`` (``t`` and the columns of
+    :attr:`IntegrationResult.sigma` / ``sensor_errors``), ``_innovations.csv`` and
+    ``_rejected.csv``: one :class:`strapdown.io.save_stream.TableStream` each (temporary
+    files until :meth:`close`; :meth:`abort` removes them), the bytes that
+    :func:`_write_sidecar` writes for the whole frames. :meth:`take` writes the frames
+    of :func:`strapdown.estimation.integration.take_epochs` and keeps only the last σ
+    row and the accepted/rejected counts per measurement type -- unless ``keep``
+    (the report, or an output format written in memory), which keeps the frames too
+    (memory then grows with the record: about 0.6 kB an epoch).
+    """
+
+    def __init__(self, side: Mapping[str, Path], names: list[str], keep: bool) -> None:
+        from ..estimation.integration import INNOVATION_COLUMNS, REJECTED_COLUMNS
+        from ..io.save_stream import TableStream
+        cols = {"sigma": ["t", *names], "sensor_errors": ["t", *names[9:]],
+                "innovations": list(INNOVATION_COLUMNS), "rejected": list(REJECTED_COLUMNS)}
+        self.streams: dict[str, Any] = {}
+        try:
+            for key, names_ in cols.items():
+                self.streams[key] = TableStream(side[key], names_)
+        except BaseException:
+            self.abort()
+            raise
+        self.kept: dict[str, list[pd.DataFrame]] | None = {k: [] for k in cols} if keep \
+            else None
+        self.last_sigma: pd.Series | None = None
+        self.counts: dict[str, list[int]] = {}
+
+    def take(self, frames: Mapping[str, pd.DataFrame]) -> None:
+        """Write the rows of ``frames`` (``sigma``, ``sensor_errors`` indexed by ``t``;
+        ``innovations``, ``rejected``)."""
+        sig = frames["sigma"]
+        if len(sig):
+            self.last_sigma = sig.iloc[-1].copy()
+        for key in ("sigma", "sensor_errors"):
+            self.streams[key].write(frames[key].reset_index())
+        for key in ("innovations", "rejected"):
+            self.streams[key].write(frames[key])
+        inn = frames["innovations"]
+        if len(inn):
+            types = inn["type"].to_numpy(dtype=object)
+            acc = inn["accepted"].to_numpy(bool)
+            for typ in set(types.tolist()):
+                sel = types == typ
+                c = self.counts.setdefault(typ, [0, 0])
+                c[0] += int(acc[sel].sum())
+                c[1] += int((~acc[sel]).sum())
+        if self.kept is not None:
+            for key, parts in self.kept.items():
+                if len(frames[key]):
+                    parts.append(frames[key])
+
+    def frame(self, key: str, rest: pd.DataFrame) -> pd.DataFrame:
+        """The whole frame ``key`` of a ``keep`` spool (``rest``: the rows not taken,
+        the result's frame); ``rest`` otherwise."""
+        parts = ([] if self.kept is None else self.kept[key]) + ([rest] if len(rest) else [])
+        return pd.concat(parts) if len(parts) > 1 else (parts[0] if parts else rest)
+
+    def close(self) -> list[Path]:
+        """Rename the files over their names; returns them."""
+        done = []
+        try:
+            for s in self.streams.values():
+                done.append(s.close())
+        except BaseException:
+            for p in done:
+                p.unlink(missing_ok=True)
+            raise
+        return done
+
+    def abort(self) -> None:
+        """Remove the temporary files (those already closed are the caller's)."""
+        for s in self.streams.values():
+            s.abort()
+
+
+def _run_navigate_aided_memory(imu_path: str | Path, init: str | None, gnss_path: str | Path,
+                       out: str | Path, navigator: Mapping[str, Any],
+                       integration: Mapping[str, Any], overrides: Mapping[str, Any],
+                       imu_axes: str = "FRD", truth: str | Path | None = None,
+                       source: str | None = None, odometer_path: str | Path | None = None,
+                       calibration: str | Path | None = None,
+                       time_offset: str | float | None = None,
+                       imu_options: ImuOptions | None = None,
+                       baro_path: str | Path | None = None,
+                       report: str | Path | None = None,
+                       gnss_format: str | None = None, gnss_date: str | None = None,
                        progress=None) -> dict[str, Any]:
-    """INS/GNSS navigation: read the inputs, run :func:`integrate`, write the outputs.
+    """:func:`run_navigate_aided` with the whole IMU record in memory (smoothing, open
+    loop, ZUPT detection).
 
     ``init``: the ``--init`` text; None, ``auto`` or a partial line (empty
     fields: :func:`~strapdown.io.trajectory_csv.parse_init_partial`) start by
@@ -778,6 +1352,7 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
     offset_info = None
     if time_offset is not None:
         gnss, offset_info = _apply_time_offset(t, dth, dv, gnss, time_offset)
+    check_gnss_against_init(given, gnss, ginfo, gnss_path, float(t[0]))
     init_info: dict[str, Any] = {"given": given}
     if all(v is not None for v in given.values()):
         pva = {k: float(v) for k, v in given.items()}
@@ -904,7 +1479,7 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
         "odometer_epochs": n_odo, "baro": None if baro_path is None else str(baro_path),
         "baro_epochs": n_baro, "baro_epochs_used": 0 if baro is None else len(baro),
         "gnss_outside_imu_span": ginfo["outside_imu_span"],
-        "gnss_time_scale": ginfo["time_scale"],
+        "gnss_time_scale": ginfo["time_scale"], "gnss_checks": list(ginfo.get("checks") or []),
         "report": None if report is None else str(Path(report) / "index.html"),
         "odometer_epochs_used": 0 if odometer is None else len(odometer),
         "zupt_standstills": n_still, "zupt_epochs": 0 if zupt is None else len(zupt),

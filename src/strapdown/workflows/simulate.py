@@ -32,6 +32,7 @@ from __future__ import annotations
 import hashlib
 import importlib.util
 import json
+import math
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -40,17 +41,19 @@ import numpy as np
 import pandas as pd
 
 from .. import __version__
-from ..config import ConfigError, Spec, validate
+from ..config import ConfigError, Spec, locate, validate
 from ..errors import InputError
 from ..imu import ImuModel
 from ..io.imu_csv import ImuData, write_imu
 from ..io.trajectory_csv import write_trajectory
 from ..io._csv import write_csv_atomic
+from ..io.atomic import atomic_path
 from ..io.gnss_csv import write_gnss
 from ..motion.aiding import AIDING_SCHEMA, simulate_aiding, validate_aiding
 from ..motion.profile import Profile
 
-__all__ = ["SCENARIO_SCHEMA", "RUN_SCHEMA", "STREAMS", "load_scenario", "Scenario", "run_simulate"]
+__all__ = ["SCENARIO_SCHEMA", "RUN_SCHEMA", "STREAMS", "load_scenario", "Scenario", "run_simulate",
+           "check_aiding_sigma"]
 
 #: Child streams of the scenario's SeedSequence, in spawn order (never reorder).
 STREAMS = ("imu", "gnss", "radar", "baro", "odometer")
@@ -70,6 +73,8 @@ SCENARIO_SCHEMA = {
     "trajectory": Spec(dict, doc="trajectory profile (strapdown.motion.profile)"),
     "imu": Spec(dict, default=None, doc="IMU errors (strapdown.imu); ideal IMU if absent"),
     **{name: Spec(dict, default=None) for name in AIDING_SCHEMA},
+    "integration": Spec(dict, default=None, doc="filter options of `montecarlo` and "
+                        "`budget` (strapdown.workflows.montecarlo); not used by simulate"),
 }
 
 
@@ -100,6 +105,7 @@ class Scenario:
         given = {name: cfg[name] for name in AIDING_SCHEMA if cfg[name] is not None}
         resolved = validate_aiding(given, source)
         self.aiding = {name: resolved[name] for name in given}
+        check_aiding_sigma(self.aiding, source)
 
     def generators(self) -> dict[str, np.random.Generator]:
         """Independent, reproducible random streams, one per component."""
@@ -115,6 +121,65 @@ class Scenario:
                                "segment_times": np.asarray(self.profile.segment_times).tolist()},
                 "imu": None if self.imu_model is None else self.imu_model.describe(),
                 "aiding": self.aiding}
+
+
+def _reported_sigma(aiding: dict[str, Any]) -> list[tuple[str, float, str, bool]]:
+    """``(key, total σ, columns, reported)`` of every σ an aiding table gives its output:
+    the white noise combined with its Gauss-Markov part, ``σ = sqrt(σ_w² + σ_gm²)``
+    (the σ written to the file, :func:`strapdown.motion.aiding.simulate_aiding`)."""
+    out = []
+    g = aiding.get("gnss")
+    if g is not None:
+        gm, rep = g["gauss_markov"], bool(g["report_sigma"])
+        out += [("gnss.sigma_horizontal", math.hypot(g["sigma_horizontal"],
+                                                     gm["sigma_horizontal"]),
+                 "sigma_n, sigma_e", rep),
+                ("gnss.sigma_vertical", math.hypot(g["sigma_vertical"], gm["sigma_vertical"]),
+                 "sigma_d", rep)]
+        if g["velocity"] is True:
+            svh = g["sigma_velocity"]
+            vert = g["sigma_velocity_vertical"]
+            out += [("gnss.sigma_velocity", svh, "sigma_vn, sigma_ve", rep),
+                    ("gnss.sigma_velocity" if vert is None else "gnss.sigma_velocity_vertical",
+                     svh if vert is None else vert, "sigma_vd", rep)]
+    b = aiding.get("baro")
+    if b is not None:
+        out.append(("baro.sigma", math.hypot(b["sigma"], b["gauss_markov"]["sigma"]),
+                    "sigma_alt", bool(b["report_sigma"])))
+    o = aiding.get("odometer")
+    if o is not None:
+        out.append(("odometer.sigma", o["sigma"], "sigma_speed", bool(o["report_sigma"])))
+    return out
+
+
+def check_aiding_sigma(aiding: dict[str, Any], source: str | None, *,
+                       filtering: bool = False) -> None:
+    """Refuse an aiding σ of zero where it is used: in the σ columns of the simulated
+    files (``report_sigma = true``, the default) and, with ``filtering``, in the filter of
+    ``montecarlo`` / ``budget`` (always).
+
+    A measurement of σ = 0 has a singular noise covariance ``R``: the Kalman gain
+    ``K = P H^T (H P H^T + R)^-1`` then trusts it exactly, and every reader of the
+    package refuses a σ column of zero (``gnss.csv, line N, column 'sigma_n'``). A σ of 0
+    in ``simulate`` is still legal with ``report_sigma = false`` (exact fixes written
+    without σ columns, e.g. to test a navigator against the truth).
+
+    Raises
+    ------
+    ConfigError
+        Naming the scenario file and the key (``gnss.sigma_horizontal``).
+    """
+    for key, sigma, columns, reported in _reported_sigma(aiding):
+        if sigma > 0 or not (reported or filtering):
+            continue
+        use = ("the Monte Carlo filter weighs the fixes by it" if filtering else
+               f"it is written as the {columns} column(s), which navigate refuses")
+        raise locate(ConfigError(
+            f"the total σ (white noise and Gauss-Markov part) is {float(sigma)!r}; "
+            f"expected a σ > 0 ({use}: a σ of 0 makes the measurement noise covariance "
+            "singular)" + ("" if filtering else "; for exact fixes without σ columns set "
+                           f"{key.split('.')[0]}.report_sigma = false"),
+            file=source, key=key))
 
 
 def read_scenario_doc(path: str | Path) -> dict[str, Any]:
@@ -149,13 +214,8 @@ def _write(df: pd.DataFrame, path: Path, fmt: str, writer) -> Path:
     renamed; removed on an error)."""
     if fmt == "parquet":
         path = path.with_suffix(".parquet")
-        tmp = path.with_name(path.name + ".tmp")
-        try:
+        with atomic_path(path) as tmp:      # an OSError names ``path``, not the temporary
             df.to_parquet(tmp, index=True)
-            tmp.replace(path)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
         return path
     writer(df, path)
     return path
@@ -173,6 +233,8 @@ def run_simulate(scenario: Scenario, out: str | Path, progress=None) -> dict[str
     if progress is not None:
         progress.total = 5             # the stage() calls below
     out = Path(out)
+    from ..io.plausibility import check_output_not_input
+    check_output_not_input(out, [scenario.source])
     out.mkdir(parents=True, exist_ok=True)
     rate = scenario.run["rate"]
     kind = scenario.run["kind"]

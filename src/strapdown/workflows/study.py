@@ -8,7 +8,8 @@ from matplotlib.figure import Figure
 
 from ..analysis.integration_errors import integration_errors, plot_integration_errors
 
-__all__ = ["FIG_2_11_METHODS", "run_integration_study", "run_damping_study"]
+__all__ = ["FIG_2_11_METHODS", "run_integration_study", "run_damping_study",
+           "check_damping_options"]
 
 FIG_2_11_METHODS = ("euler", "modified-euler", "midpoint", "kutta3", "heun3", "rk4", "rk38",
                     "pc2", "abm3", "abm4")
@@ -56,6 +57,42 @@ def tables_to_records(result: dict[str, Any]) -> dict[str, Any]:
     """JSON-ready copy of :func:`run_integration_study`'s result."""
     return {k: (v.to_dict(orient="records") if isinstance(v, pd.DataFrame) else v)
             for k, v in result.items()}
+
+
+#: Largest damping ratio of ``study damping`` (well past critical damping, 1).
+MAX_ZETA = 10.0
+#: Most IMU samples of one ``study damping`` run.
+MAX_DAMPING_SAMPLES = 10_000_000
+
+
+def check_damping_options(zeta: float, duration: float, rate: float, channel: str,
+                          dv0: float, accel_bias: float, drift: float) -> None:
+    """Validate the options of ``strapdown study damping`` (one-line OptionError each).
+
+    The duration must hold at least two IMU samples. A run shorter than about
+    half a Schuler period (42 min) has fewer than two extrema: its measured peak
+    ratio is undefined (NaN in the table, null in JSON).
+    """
+    from ..errors import OptionError
+    from .study_output import check_number
+
+    check_number(zeta, "--zeta", nonneg=True)
+    check_number(rate, "--rate", positive=True)
+    check_number(dv0, "--dv0")
+    check_number(accel_bias, "--accel-bias")
+    check_number(drift, "--drift")
+    check_number(duration, "--duration", positive=True)
+    if float(duration) * float(rate) < 2.0:
+        raise OptionError(f"expected a time of at least two IMU samples (>= {2.0 / rate!r} s "
+                          f"at {float(rate)!r} Hz); got {float(duration)!r}", "--duration")
+    if channel not in ("east", "north"):
+        raise OptionError(f"expected east or north; got {channel!r}", "--channel")
+    check_number(zeta, "--zeta", upper=MAX_ZETA)
+    if float(duration) * float(rate) > MAX_DAMPING_SAMPLES:
+        raise OptionError(f"expected at most {MAX_DAMPING_SAMPLES:.0e} IMU samples over the "
+                          f"--duration {float(duration)!r} s, i.e. a rate <= "
+                          f"{MAX_DAMPING_SAMPLES / float(duration):.6g} Hz; got {float(rate)!r}",
+                          "--rate")
 
 
 def run_damping_study(zeta: float = 0.3, duration: float = 4 * 3600.0, rate: float = 5.0,

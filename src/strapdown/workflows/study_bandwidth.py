@@ -166,14 +166,32 @@ def run_quantization_study(lsbs_arcsec: Sequence[float] = (0.0, 0.01, 0.1, 1.0, 
     return result, fig
 
 
-def _floats(text: str, name: str) -> list[float]:
-    try:
-        vals = [float(s) for s in text.split(",") if s.strip()]
-    except ValueError:
-        raise ValueError(f"{name}: expected comma-separated numbers, got {text!r}") from None
-    if not vals:
-        raise ValueError(f"{name}: at least one value is needed")
-    return vals
+def _floats(text: str, name: str, positive: bool = False) -> list[float]:
+    from .study_output import parse_floats
+    return parse_floats(text, name, positive=positive, example="1,10,100")
+
+
+#: Most gyro samples one point of a study may simulate (about 0.7 GB of float64 arrays).
+MAX_POINT_SAMPLES = 10_000_000
+
+
+def _check_sweep(amplitudes: Sequence[float], freqs: Sequence[float], rate: float,
+                 periods: int, min_duration: float) -> None:
+    """Bandwidth options the sweep can run: cone half-angles below 90 deg, coning
+    frequencies below the Nyquist frequency ``rate / 2``, and each point (``max(periods /
+    f, min_duration)`` seconds at ``rate``) within :data:`MAX_POINT_SAMPLES` samples."""
+    from ..cli import _check_number
+    for a in amplitudes:
+        _check_number(a, "--amplitudes", "cone half-angles", low=0, high=5400, low_open=True,
+                      high_open=True, unit="arcmin")
+    for f in freqs:
+        _check_number(f, "--freqs", "coning frequencies", low=0, high=rate / 2, low_open=True,
+                      high_open=True, unit=f"Hz (below half the --rate {rate:g} Hz)")
+    longest = max(periods / min(freqs), min_duration)
+    _check_number(rate, "--rate", "a gyro rate", low=0, low_open=True,
+                  high=MAX_POINT_SAMPLES / longest,
+                  unit=f"Hz (at most {MAX_POINT_SAMPLES:.0e} samples over the longest point, "
+                       f"{longest:g} s)")
 
 
 def register(study_app: Any) -> None:
@@ -208,23 +226,39 @@ def register(study_app: Any) -> None:
         """Drift of the modelled inertial frame from the limited gyro bandwidth versus
         coning frequency (thesis Fig. 3.3), with the analytic law and the undetected-cone
         bound."""
-        from ..cli import _emit_json, _fail, console
+        from ..analysis.bandwidth import make_gyro
+        from ..analysis.sweep import SweepCaseError
+        from ..cli import _emit_json, _fail, _parse_option, console
+        from ..errors import OptionError
+        from ..mechanization.integrators import get_method
+        from .study_output import StudyOutputs, check_number, check_output
         try:
             g: Any = gyro
+            _parse_option("--gyro", make_gyro, gyro)
+            _parse_option("--method", get_method, method)
+            check_number(rate, "--rate", positive=True)
+            check_number(min_duration, "--min-duration", positive=True)
+            if periods < 1:
+                raise OptionError(f"expected an integer >= 1; got {periods}", "--periods")
+            if samples < 1:
+                raise OptionError(f"expected an integer >= 1; got {samples}", "--samples")
+            if workers is not None and workers < 1:
+                raise OptionError(f"expected an integer >= 1; got {workers}", "--workers")
+            out_path, plot_path = check_output(out, "--out"), check_output(plot, "--plot")
             if (num is None) != (den is None):
-                raise ValueError("--num and --den must be given together")
+                raise OptionError("--num and --den must be given together", "--num")
             if num is not None:
                 g = (tuple(_floats(num, "--num")), tuple(_floats(den, "--den")))
-            result, fig = run_bandwidth_study(_floats(amplitudes, "--amplitudes"),
-                                              _floats(freqs, "--freqs"), g, rate, periods,
+            amps, fr = _floats(amplitudes, "--amplitudes", True), _floats(freqs, "--freqs", True)
+            _check_sweep(amps, fr, rate, periods, min_duration)
+            result, fig = run_bandwidth_study(amps, fr, g, rate, periods,
                                               min_duration, method, samples, workers,
                                               progress=not as_json)
-        except ValueError as exc:
+            with StudyOutputs() as outputs:
+                outputs.table(result["fig_3_3"], out_path)
+                outputs.figure(fig, plot_path)
+        except (ValueError, SweepCaseError) as exc:   # a failed case: one line, no traceback
             _fail(exc)
-        if out is not None:
-            result["fig_3_3"].to_csv(out, index=False)
-        if plot is not None:
-            fig.savefig(plot, dpi=110)
         if as_json:
             _emit_json(tables_to_records(result))
             return
@@ -265,21 +299,45 @@ def register(study_app: Any) -> None:
     ) -> None:
         """Drift of the modelled inertial frame from level quantization of the gyro
         output versus cycle length for several LSBs (thesis Fig. 3.4)."""
-        from ..cli import _emit_json, _fail, console
+        from ..analysis.sweep import SweepCaseError
+        from ..cli import _check_number, _emit_json, _fail, _parse_option, console
+        from ..errors import OptionError
+        from ..mechanization.integrators import get_method
+        from .study_output import StudyOutputs, check_number, check_output, parse_floats
         try:
+            _parse_option("--method", get_method, method)
+            _check_number(seed, "--seed", "a seed", low=0)
             kinds = {"both": (False, True), "yes": (True,), "no": (False,)}.get(carry)
             if kinds is None:
-                raise ValueError(f"--carry must be both, yes or no, got {carry!r}")
-            result, fig = run_quantization_study(_floats(lsbs, "--lsbs"),
-                                                 _floats(cycles, "--cycles"), amplitude, freq,
+                raise OptionError(f"expected both, yes or no; got {carry!r}", "--carry")
+            check_number(amplitude, "--amplitude", positive=True, upper=90.0)
+            check_number(freq, "--freq", positive=True)
+            for name, value in (("--periods", periods), ("--runs", runs),
+                                ("--samples", samples)):
+                if value < 1:
+                    raise OptionError(f"expected an integer >= 1; got {value}", name)
+            if workers is not None and workers < 1:
+                raise OptionError(f"expected an integer >= 1; got {workers}", "--workers")
+            out_path, plot_path = check_output(out, "--out"), check_output(plot, "--plot")
+            cyc = _floats(cycles, "--cycles", True)
+            # below the Nyquist frequency of the longest cycle; a run of --periods periods
+            # at the shortest cycle within MAX_POINT_SAMPLES readings
+            _check_number(freq, "--freq", "a coning frequency",
+                          low=periods * samples * 1e3 / (MAX_POINT_SAMPLES * min(cyc)),
+                          high=500.0 / max(cyc), high_open=True,
+                          unit=f"Hz (the Nyquist frequency of the longest --cycles "
+                               f"{max(cyc):g} ms; at most {MAX_POINT_SAMPLES:.0e} readings "
+                               "per run)")
+            result, fig = run_quantization_study(parse_floats(lsbs, "--lsbs", nonneg=True,
+                                                              example="0,0.1,1"),
+                                                 cyc, amplitude, freq,
                                                  periods, runs, seed, kinds, method, samples,
                                                  workers, progress=not as_json)
-        except ValueError as exc:
+            with StudyOutputs() as outputs:
+                outputs.table(result["fig_3_4"], out_path)
+                outputs.figure(fig, plot_path)
+        except (ValueError, SweepCaseError) as exc:   # a failed case: one line, no traceback
             _fail(exc)
-        if out is not None:
-            result["fig_3_4"].to_csv(out, index=False)
-        if plot is not None:
-            fig.savefig(plot, dpi=110)
         if as_json:
             _emit_json(tables_to_records({k: v for k, v in result.items() if k != "runs"}))
             return

@@ -96,23 +96,40 @@ def register(study_app) -> None:
         from rich.console import Console
 
         from ..analysis.requirements import Criterion, MotionClass
+        from ..cli import _fail
+        from ..errors import OptionError
+        from .study_output import StudyOutputs, check_number, check_output
         try:
+            for name, value in (("--drift", drift), ("--accel", accel),
+                                ("--averaging-time", averaging_time),
+                                ("--rate-max", rate_max), ("--accel-max", accel_max),
+                                ("--f-max", f_hi), ("--theta-max", theta_max),
+                                ("--min-cycle", min_cycle)):
+                check_number(value, name, positive=True)
+            check_number(theta_max, "--theta-max", upper=90.0)
+            check_number(min_cycle, "--min-cycle", upper=averaging_time)
+            for name, value, choices in (("--allocation", allocation, ("hybrid", "rss")),
+                                         ("--quantization-model", quantization_model,
+                                          ("commensurate", "random")),
+                                         ("--gyro-shape", gyro_shape,
+                                          ("thesis", "butterworth"))):
+                if value not in choices:
+                    raise OptionError(f"expected {' or '.join(choices)}; got {value!r}", name)
+            out_path, plot_path = check_output(out, "--out"), check_output(plot, "--plot")
             crit = Criterion(drift, accel, averaging_time, allocation, quantization_model)
             mot = MotionClass(rate_max_deg_s=rate_max, accel_max_g=accel_max, f_hi=f_hi,
                               theta_max_deg=theta_max, gyro_shape=gyro_shape,
                               min_cycle=min_cycle)
             result, fig = run_requirements_study(crit, mot, verify=not no_verify)
-        except ValueError as exc:
-            Console(stderr=True).print(f"error: {exc}", markup=False, highlight=False)
-            raise typer.Exit(code=2)
-        if out is not None:
             frames = [result["requirements"].assign(table="requirements"),
                       result["cycle_by_order"].assign(table="cycle_by_order")]
             if "verification" in result:
                 frames.append(result["verification"].assign(table="verification"))
-            pd.concat(frames).to_csv(out, index=False)
-        if plot is not None:
-            fig.savefig(plot, dpi=110)
+            with StudyOutputs() as outputs:
+                outputs.table(pd.concat(frames), out_path)
+                outputs.figure(fig, plot_path)
+        except ValueError as exc:
+            _fail(exc)
         if as_json:
             from ..cli import _emit_json      # the CLI's strict JSON (numpy types, NaN -> null)
             _emit_json(_records(result))

@@ -21,6 +21,8 @@ __all__ = ["WORDLENGTH_DEFAULT_BITS", "WORDLENGTH_DEFAULT_CYCLES", "run_wordleng
 #: Default resolution of the word-length study: 11 word lengths × 13 cycles (4 per decade,
 #: 0.1 … 20 ms) × 9 cones (3 frequencies × 3 phases), 4 s runs, 2 algorithms.
 WORDLENGTH_DEFAULT_BITS = (16, 20, 24, 28, 32, 36, 40, 44, 48, 52, 53)
+#: Most quaternion cycles one run of the word-length study may take (--duration / cycle).
+MAX_RUN_CYCLES = 10_000_000
 WORDLENGTH_DEFAULT_CYCLES = tuple(float(f"{1e-4 * 200.0 ** (k / 12):.3g}") for k in range(13))
 
 
@@ -135,8 +137,9 @@ def register(study_app) -> None:
         from .. import cli
         return cli
 
-    def _floats(text: str) -> list[float]:
-        return [float(s) for s in text.split(",") if s.strip()]
+    def _floats(text: str, option: str, example: str = "0.001,0.01") -> list[float]:
+        from .study_output import parse_floats
+        return parse_floats(text, option, positive=True, example=example)
 
     @study_app.command("wordlength")
     def study_wordlength(
@@ -161,18 +164,53 @@ def register(study_app) -> None:
         """Drift of the modelled inertial frame vs cycle length and processor word length,
         quaternion (3rd order) and rotation-vector (Savage) algorithms (thesis Fig. 3.5)."""
         cli = _cli()
+        from ..analysis.sweep import SweepCaseError
+        from ..errors import OptionError
+        from .study_output import StudyOutputs, check_number, check_output, parse_ints
         try:
+            cyc = _floats(cycles, "--cycles")
+            word = parse_ints(bits, "--bits", example="16,24,32")
+            fr = _floats(freqs, "--freqs", "2,5,10")
+            check_number(half_angle, "--half-angle", positive=True, upper=90.0)
+            check_number(duration, "--duration", positive=True)
+            check_number(required, "--required", positive=True)
+            for c in cyc:
+                cli._check_number(c, "--cycles", "cycle lengths", low=0, high=duration,
+                                  low_open=True, unit="s (the --duration)")
+            for f in fr:
+                cli._check_number(f, "--freqs", "coning frequencies", low=0,
+                                  high=0.5 / max(cyc), low_open=True, high_open=True,
+                                  unit=f"Hz (the Nyquist frequency of the longest --cycles "
+                                       f"{max(cyc):g} s)")
+            cli._check_number(duration, "--duration", "a run length", low=0, low_open=True,
+                              high=MAX_RUN_CYCLES * min(cyc),
+                              unit=f"s (at most {MAX_RUN_CYCLES:.0e} cycles of the shortest "
+                                   "--cycles)")
+            if n_inner < 1:
+                raise OptionError(f"expected an integer >= 1; got {n_inner}", "--n-inner")
+            if arithmetic not in ("float", "fixed"):
+                raise OptionError(f"expected float or fixed; got {arithmetic!r}",
+                                  "--arithmetic")
+            lo_bits, hi_bits = (2, 53) if arithmetic == "float" else (4, 63)
+            for b in word:
+                cli._check_number(b, "--bits", f"{arithmetic} word lengths", low=lo_bits,
+                                  high=hi_bits, unit="bits")
+            if frac_bits is not None:
+                if arithmetic != "fixed":
+                    cli._not_applicable("--frac-bits", f"to --arithmetic {arithmetic} (it is "
+                                        "the fraction of a fixed-point word)")
+                cli._check_number(frac_bits, "--frac-bits", "fraction bits", low=1,
+                                  high=min(word) - 1, unit="(below the shortest --bits)")
+            out_path, plot_path = check_output(out, "--out"), check_output(plot, "--plot")
             result, fig = run_wordlength_study(
-                _floats(cycles), [int(b) for b in bits.split(",") if b.strip()], arithmetic,
-                half_angle, _floats(freqs), duration=duration, n_inner=n_inner,
+                cyc, word, arithmetic, half_angle, fr, duration=duration, n_inner=n_inner,
                 frac_bits=frac_bits, required=required, workers=None,
                 progress=not as_json)
-        except ValueError as exc:
+            with StudyOutputs() as outputs:
+                outputs.table(result["drift"], out_path)
+                outputs.figure(fig, plot_path)
+        except (ValueError, SweepCaseError) as exc:   # a failed case: one line, no traceback
             cli._fail(exc)
-        if out is not None:
-            result["drift"].to_csv(out, index=False)
-        if plot is not None:
-            fig.savefig(plot, dpi=110)
         if as_json:
             cli._emit_json(_records(result))
             return
@@ -202,15 +240,28 @@ def register(study_app) -> None:
         """Error vs step for every kinematic equation and method, beside the computing cost
         per update (flops and measured time): the method trade-off (Fig. 2.10, 2.11)."""
         cli = _cli()
+        from ..errors import OptionError
+        from .study_output import StudyOutputs, check_number, check_output
         try:
-            result, fig = run_methods_study(_floats(steps), motion, duration, kind, ref_step,
+            st = _floats(steps, "--steps", "0.002,0.01,0.05")
+            check_number(duration, "--duration", positive=True)
+            check_number(ref_step, "--ref-step", positive=True)
+            for option, h in [("--steps", h) for h in st] + [("--ref-step", ref_step)]:
+                cli._check_number(h, option, "update intervals", low=0, high=duration,
+                                  low_open=True, unit="s (the --duration)")
+            cli._check_choice(motion, "--motion", ("oscillation", "coning"))
+            cli._check_choice(kind, "--kind", ("analytic", "rates", "increments"))
+            if time_updates < 0:
+                raise OptionError(f"expected an integer >= 0; got {time_updates}",
+                                  "--time-updates")
+            out_path, plot_path = check_output(out, "--out"), check_output(plot, "--plot")
+            result, fig = run_methods_study(st, motion, duration, kind, ref_step,
                                             time_updates)
+            with StudyOutputs() as outputs:
+                outputs.table(result["tradeoff"], out_path)
+                outputs.figure(fig, plot_path)
         except ValueError as exc:
             cli._fail(exc)
-        if out is not None:
-            result["tradeoff"].to_csv(out, index=False)
-        if plot is not None:
-            fig.savefig(plot, dpi=110)
         if as_json:
             cli._emit_json(_records(result))
             return
