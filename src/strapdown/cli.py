@@ -12,254 +12,25 @@ import json
 import math
 import re
 import sys
-import warnings
 from enum import Enum
 from pathlib import Path
 from typing import Any, Optional
 
 import typer
-import typer.core
-
-try:  # typer vendors click (typer._click) since 0.2x; its exceptions are the ones raised
-    from typer._click import exceptions as _click_exc
-except ImportError:  # pragma: no cover - typer built on the click package
-    from click import exceptions as _click_exc
 from rich.console import Console
 from rich.table import Table
 
+from .cli_checks import (check_axes, check_choice, check_navigate_options, check_number,
+                         check_rate_applies, check_site, not_applicable, parse_option, plain)
+from .cli_usage import RootGroup, err_console
 from .errors import AlgorithmError, InputError, plain_numbers
 from .progress import JobProgress
-
-
-def _option_name(param: Any, fallback: str | None = None) -> str:
-    """The long name of a click option (``--coning-samples``), else its first name."""
-    opts = list(getattr(param, "opts", None) or []) if param is not None else []
-    long_opts = [o for o in opts if o.startswith("--")]
-    if long_opts:
-        return long_opts[0]
-    if opts:
-        return opts[0]
-    return fallback or "?"
-
-
-_CLICK_VALUE = re.compile(r"^(?P<value>.+) is not a valid (?P<kind>integer|float|boolean)"
-                          r"(?: range)?\.?$", re.DOTALL)
-_CLICK_CHOICE = re.compile(r"^(?P<value>.+) is not (?:one of )?(?P<choices>'.*')\.?$", re.DOTALL)
-_KIND_WORDS = {"integer": "an integer", "float": "a number", "boolean": "true or false"}
-
-
-def _expected_text(message: str) -> str:
-    """Click's ``'two' is not a valid integer.`` as ``expected an integer, got 'two'``."""
-    text = " ".join(str(message).split()).rstrip(".")
-    m = _CLICK_VALUE.match(text)
-    if m:
-        return f"expected {_KIND_WORDS[m.group('kind')]}, got {m.group('value')}"
-    m = _CLICK_CHOICE.match(text)
-    if m:
-        return f"expected one of {m.group('choices')}, got {m.group('value')}"
-    return text
-
-
-_PYDANTIC_KINDS = {"int_parsing": "an integer", "int_from_float": "an integer",
-                   "int_type": "an integer", "float_parsing": "a number",
-                   "float_type": "a number", "bool_parsing": "true or false",
-                   "bool_type": "true or false"}
-
-
-def _bad_value_text(exc: _click_exc.BadParameter) -> str:
-    """What was expected and what was given, from typer's pydantic coercion error (its
-    ``__cause__``) or from click's message."""
-    errors = getattr(exc.__cause__, "errors", None)
-    if callable(errors):
-        try:
-            first = errors()[0]
-        except (IndexError, TypeError, AttributeError):  # pragma: no cover - not pydantic
-            first = None
-        if first is not None and "input" in first:
-            got = repr(first["input"]) if isinstance(first["input"], str) else first["input"]
-            kind = _PYDANTIC_KINDS.get(first.get("type", ""))
-            if kind is not None:
-                return f"expected {kind}, got {got}"
-            msg = re.sub(r"^Value error,\s*", "", str(first.get("msg", "")))
-            return _expected_text(msg)
-    return _expected_text(exc.message)
-
-
-def _argument_name(param: Any) -> str:
-    """``SCENARIO`` for a positional argument ``scenario``."""
-    return str(getattr(param, "name", None) or "?").upper()
-
-
-def _command_path(ctx: Any) -> str:
-    """``strapdown navigate`` (whatever program name the test runner gave the root)."""
-    if ctx is None:
-        return "strapdown"
-    parts = ctx.command_path.split(" ", 1)
-    return "strapdown" + (f" {parts[1]}" if len(parts) > 1 else "")
-
-
-def usage_error_line(exc: _click_exc.UsageError, command_path: str | None = None) -> str:
-    """One line for a click usage error: what is wrong, where, and where to look.
-
-    ``option '--coning-samples': expected an integer, got 'two' (see 'strapdown navigate
-    --help')``; ``argument 'CONFIG': missing``; ``unknown command 'navgate'; did you mean
-    'navigate'?``; ``unexpected extra argument 'x'``. The help hint names the command
-    whose options were being parsed.
-    """
-    path = _command_path(exc.ctx) if exc.ctx is not None or command_path is None \
-        else command_path
-    hint = f" (see '{path} --help')"
-    param = getattr(exc, "param", None)
-    kind = getattr(param, "param_type_name", None)
-    if isinstance(exc, _click_exc.NoSuchOption):
-        did = ""
-        if exc.possibilities:
-            did = "; did you mean " + ", ".join(f"'{p}'" for p in exc.possibilities) + "?"
-        return f"option '{exc.option_name}': no such option of '{path}'{did}{hint}"
-    if isinstance(exc, _click_exc.BadOptionUsage):
-        text = " ".join(exc.message.split()).rstrip(".")
-        if text.endswith("requires an argument"):
-            text = "expected a value after it"
-        elif text.lower().startswith(("option ", "error: option ")):
-            text = re.sub(r"^(?:error: )?option '[^']*'\s*", "", text, flags=re.IGNORECASE) or text
-        return f"option '{exc.option_name}': {text}{hint}"
-    if isinstance(exc, _click_exc.MissingParameter):
-        if kind == "argument":
-            return f"argument '{_argument_name(param)}': missing; expected a value{hint}"
-        detail = f"; {_expected_text(exc.message)}" if exc.message else ""
-        return f"option '{_option_name(param)}': required option missing{detail}{hint}"
-    if isinstance(exc, _click_exc.BadParameter):
-        text = _bad_value_text(exc)
-        if kind == "argument":
-            return f"argument '{_argument_name(param)}': {text}{hint}"
-        if kind == "option":
-            return f"option '{_option_name(param)}': {text}{hint}"
-        hint_name = exc.param_hint if isinstance(exc.param_hint, str) else None
-        where = f"{hint_name}: " if hint_name else ""
-        return f"{where}{text}{hint}"
-    text = " ".join(str(exc.message).split()).rstrip(".")
-    m = re.match(r"^No such command '(?P<name>[^']*)'\.?(?:\s*Did you mean (?P<did>.+?)\??)?$",
-                 text)
-    if m:
-        did = f"; did you mean {m.group('did')}?" if m.group("did") else ""
-        return f"unknown command '{m.group('name')}' of '{path}'{did}{hint}"
-    m = re.match(r"^Got unexpected extra argument(?:s|\(s\))? \((?P<args>.*)\)$", text)
-    if m:
-        return f"unexpected extra argument(s) '{m.group('args')}' for '{path}'{hint}"
-    return f"{text[:1].lower()}{text[1:]}{hint}"
-
-
-#: Exit code of a command that failed on bad input (``_fail``, a usage error).
-EXIT_BAD_INPUT = 2
-
-
-def _is_package_warning(w: warnings.WarningMessage) -> bool:
-    """A warning meant for the user: a ``UserWarning`` (or a category of this package)
-    issued by strapdown itself -- not numpy's ``RuntimeWarning`` of a division by zero, nor a
-    third-party ``DeprecationWarning``."""
-    category = w.category
-    if category.__module__.split(".")[0] == "strapdown":
-        return True
-    if not issubclass(category, UserWarning):
-        return False
-    filename = str(w.filename).replace("\\", "/")
-    return "/strapdown/" in filename
-
-
-def _print_warnings(caught: list[warnings.WarningMessage]) -> None:
-    """Each distinct package warning once, as one ``warning: ...`` line on stderr."""
-    seen: set[str] = set()
-    for w in caught:
-        if not _is_package_warning(w):
-            continue
-        text = plain_numbers(" ".join(str(w.message).split()))
-        if text in seen:
-            continue
-        seen.add(text)
-        err_console.print(f"warning: {text}", markup=False, highlight=False, soft_wrap=True)
-
-
-class _Group(typer.core.TyperGroup):
-    """The root command group: one-line usage errors and quiet warnings for every command.
-
-    Click's three-line usage block (``Usage: ...`` / ``Try ... --help`` / blank /
-    ``Error: ...``) becomes one line ``error: option '--x': what was expected (see
-    'strapdown x --help')`` with exit code 2. Python warnings raised while a command runs
-    are recorded: none is printed when the command fails on bad input (exit 2), so the
-    ``error:`` line stands alone; otherwise each distinct warning of the package is printed
-    once as a ``warning:`` line after the command (numpy ``RuntimeWarning`` and third-party
-    warnings are dropped; ``python -W ...`` / ``PYTHONWARNINGS`` leave Python's own display
-    on). Applies to the console script and to ``typer.testing.CliRunner`` alike (both run
-    this ``main``).
-    """
-
-    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True,
-             **extra):
-        if sys.warnoptions:   # the user asked for Python's own warning display
-            code, rv = self._run(args, prog_name, complete_var, standalone_mode, extra)
-        else:
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always")
-                try:
-                    code, rv = self._run(args, prog_name, complete_var, standalone_mode,
-                                         extra)
-                except BaseException:
-                    _print_warnings(caught)
-                    raise
-            if code != EXIT_BAD_INPUT:
-                _print_warnings(caught)
-        if standalone_mode:
-            sys.exit(code)
-        return rv
-
-    def _guess_path(self, args) -> str:
-        """``strapdown calibrate gyro`` from the arguments (for errors raised without a
-        context, e.g. an option given without its value)."""
-        args = sys.argv[1:] if args is None else list(args)
-        words, group = ["strapdown"], self
-        for arg in args:
-            commands = getattr(group, "commands", None)
-            if arg.startswith("-") or not commands or arg not in commands:
-                break
-            words.append(arg)
-            group = commands[arg]
-        return " ".join(words)
-
-    def _run(self, args, prog_name, complete_var, standalone_mode, extra):
-        """``(exit code, return value)`` of the command; usage errors printed on one line."""
-        try:
-            rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
-        except _click_exc.NoArgsIsHelpError as exc:
-            exc.show()
-            return exc.exit_code, None
-        except _click_exc.UsageError as exc:
-            if not standalone_mode:
-                raise
-            line = usage_error_line(exc, self._guess_path(args))
-            err_console.print(f"error: {line}", markup=False,
-                              highlight=False, soft_wrap=True)
-            return EXIT_BAD_INPUT, None
-        except _click_exc.ClickException as exc:
-            if not standalone_mode:
-                raise
-            err_console.print(f"error: {' '.join(exc.format_message().split())}",
-                              markup=False, highlight=False, soft_wrap=True)
-            return exc.exit_code, None
-        except typer.Abort:
-            if not standalone_mode:
-                raise
-            err_console.print("error: aborted", markup=False, highlight=False)
-            return 1, None
-        # typer's main, not standalone, returns the code of a typer.Exit and the command's
-        # value otherwise (None for every command here)
-        code = rv if isinstance(rv, int) and not isinstance(rv, bool) else 0
-        return code, rv
 
 
 # rich_markup_mode=None: help strings are plain text, so units such as "[s]" or "[deg]" are
 # shown instead of being taken for (unknown, silently dropped) rich style tags
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
-                  help="Strapdown inertial navigation toolkit.", cls=_Group)
+                  help="Strapdown inertial navigation toolkit.", cls=RootGroup)
 study_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None,
                         help="Design studies of the navigation computer.")
 app.add_typer(study_app, name="study")
@@ -269,7 +40,6 @@ calibrate_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None,
 app.add_typer(calibrate_app, name="calibrate")
 
 console = Console()
-err_console = Console(stderr=True)
 
 # At exit the interpreter's final garbage collections walk every object of numpy,
 # pandas, scipy and numba (about 0.7 s of CPU after `strapdown navigate`): frozen, they
@@ -376,167 +146,6 @@ def _imu_options(axes, columns, gyro_unit, accel_unit, time_unit, mounting, tag,
                       tag=None if tag is None else str(tag), topic=topic)
 
 
-# ---- option validation, shared by the commands: one mechanism, one message style
-# ``option '--rate': expected a sampling rate > 0 Hz, got 0.0`` (OptionError, exit 2)
-
-def _plain(value: Any) -> str:
-    """``0.0``, ``-1``, ``nan``, ``'bogus'``: a value as the user reads it back."""
-    if isinstance(value, bool) or value is None:
-        return str(value)
-    if isinstance(value, int):
-        return str(int(value))
-    if isinstance(value, float):
-        return repr(float(value))
-    return repr(str(value))
-
-
-def _check_number(value: Any, option: str, what: str = "a number", *,
-                  low: float | None = None, high: float | None = None,
-                  low_open: bool = False, high_open: bool = False, unit: str = "") -> Any:
-    """``value`` of ``option`` must be finite and inside the bounds, else :class:`OptionError`.
-
-    ``None`` (option not given) passes. ``low``/``high`` are inclusive unless
-    ``low_open``/``high_open``; the message states the range and the value given, e.g.
-    ``expected a sampling rate > 0 Hz, got -1.0``.
-    """
-    from .errors import OptionError
-    if value is None:
-        return None
-    unit_text = f" {unit}" if unit else ""
-    if low is not None and high is not None and not (low_open or high_open):
-        lo, hi = (f"{low:g}", f"{high:g}")
-        cond = f"in {lo}..{hi}" if isinstance(value, int) else f"in [{lo}, {hi}]"
-    elif low is not None:
-        cond = f"{'>' if low_open else '>='} {low:g}"
-        if high is not None:
-            cond += f" and {'<' if high_open else '<='} {high:g}"
-    elif high is not None:
-        cond = f"{'<' if high_open else '<='} {high:g}"
-    else:
-        cond = "(finite)"
-    text = f"expected {what} {cond}{unit_text}, got {_plain(value)}"
-    v = float(value)
-    if not math.isfinite(v):
-        raise OptionError(text, option)
-    if low is not None and (v < low or (low_open and v == low)):
-        raise OptionError(text, option)
-    if high is not None and (v > high or (high_open and v == high)):
-        raise OptionError(text, option)
-    return value
-
-
-def _check_choice(value: Optional[str], option: str, choices) -> Optional[str]:
-    """``value`` of ``option`` must be one of ``choices`` (the wording of click's choices)."""
-    from .errors import OptionError
-    if value is None or value in choices:
-        return value
-    listed = ", ".join(f"'{c}'" for c in choices)
-    raise OptionError(f"expected one of {listed}, got {_plain(value)}", option)
-
-
-def _check_axes(code: Optional[str], option: str = "--imu-axes") -> Optional[str]:
-    """A body axes code (``FRD``, ``RFU``, ...) of ``option``: the parser's message, named."""
-    if code is None:
-        return None
-    from .io.axes import mat_from_axes
-    _parse_option(option, mat_from_axes, code)
-    return code
-
-
-def _parse_option(option: str, parse, value: Any) -> Any:
-    """``parse(value)`` of a library parser that sees only ``option``'s value; its
-    ``ValueError`` (what the value should be) re-raised as :class:`OptionError` naming it."""
-    from .errors import OptionError
-    if value is None:
-        return None
-    try:
-        return parse(value)
-    except OptionError:
-        raise
-    except ValueError as exc:
-        raise OptionError(str(getattr(exc, "message", exc)), option) from None
-
-
-def _not_applicable(option: str, why: str) -> None:
-    """An option given in a mode where it has no effect: an error, never silently ignored."""
-    from .errors import OptionError
-    raise OptionError(f"does not apply {why}", option)
-
-
-def _check_site(lat: Optional[float], alt: Optional[float], lat_option: str = "--lat",
-                alt_option: str = "--alt") -> None:
-    """Site latitude in [-90, 90] deg and height in the plausible range (as ``--init``)."""
-    from .io.plausibility import ALT_RANGE
-    _check_number(lat, lat_option, "a latitude", low=-90.0, high=90.0, unit="deg")
-    _check_number(alt, alt_option, "an ellipsoidal height", low=ALT_RANGE[0],
-                  high=ALT_RANGE[1], unit="m")
-
-
-def _check_rate_applies(rate: Optional[float], imu: Path, option: str = "--rate") -> None:
-    """``--rate`` of a calibration input is the rate of a file without time column (the
-    imucal session CSV); on a file with a time column it would be ignored: an error."""
-    if rate is None or not Path(imu).is_file():
-        return
-    from .calibration.session import is_imucal_file
-    if not is_imucal_file(imu):
-        _not_applicable(option, f"to '{imu}': it is for a file without time column (imucal "
-                        "session CSV); this file's rate comes from its time column")
-
-
-#: Largest ``--time-offset`` [s] taken as a GNSS time-tag latency: a larger difference is
-#: a time-scale mismatch (GPS vs UTC, week seconds vs day seconds), which the readers
-#: resolve from the files' own time scales, not a latency to subtract.
-MAX_TIME_OFFSET = 600.0
-
-
-def _check_navigate_options(*, imu: Path, out: Path, gnss: Optional[Path],
-                            gnss_format: Optional[str], gnss_date: Optional[str],
-                            states: Optional[int], integrator: Optional[str],
-                            coning_samples: Optional[int], imu_axes: Optional[str],
-                            time_offset: Optional[str], inputs: list) -> None:
-    """The options of ``navigate`` that can be judged before any file is read: ranges and
-    choices (each error names its option), ``--gnss-date`` only where it applies (an NMEA
-    log), and ``--out`` (and, with ``--gnss``, its sidecars) never one of the inputs."""
-    from .io.atomic import check_output_path
-    from .io.plausibility import check_output_not_input
-    from .io.save import SOLUTION_SUFFIXES
-    _check_axes(imu_axes)
-    _check_number(coning_samples, "--coning-samples", "an integer", low=1, high=6)
-    if states is not None and states not in (15, 21):
-        _check_choice(str(states), "--states", ("15", "21"))
-    if integrator is not None:
-        from .mechanization.integrators import METHOD_NAMES
-        _check_choice(integrator.strip().lower(), "--integrator", METHOD_NAMES)
-    if gnss_date is not None:
-        import datetime as _dt
-        try:
-            _dt.date.fromisoformat(gnss_date.strip())
-        except ValueError:
-            from .errors import OptionError
-            raise OptionError(f"expected a UTC date YYYY-MM-DD, got {_plain(gnss_date)}",
-                              "--gnss-date") from None
-        if gnss is not None and gnss_format is None and Path(gnss).is_file():
-            from .io.detect import sniff
-            if sniff(gnss) != "nmea":
-                _not_applicable("--gnss-date", f"to '{gnss}': it dates an NMEA log without "
-                                "RMC/ZDA sentences; this file carries its own time tags")
-        elif gnss_format is not None and gnss_format != "nmea":
-            _not_applicable("--gnss-date", f"with --gnss-format {gnss_format} (NMEA only)")
-    if time_offset is not None and time_offset.strip().lower() != "auto":
-        value = _parse_option("--time-offset", float, time_offset)
-        _check_number(value, "--time-offset", "'auto' or a GNSS time-tag latency",
-                      low=-MAX_TIME_OFFSET, high=MAX_TIME_OFFSET, unit="s")
-    if Path(out).suffix.lower() not in SOLUTION_SUFFIXES:
-        from .errors import OptionError
-        raise OptionError(f"unknown output format '{Path(out).suffix}': expected one of "
-                          f"{', '.join(x for x in SOLUTION_SUFFIXES if x)}", "--out")
-    check_output_path(out, "--out", inputs=inputs, what="trajectory file")
-    if gnss is not None:
-        from .workflows.navigate import sidecar_paths
-        for side in sidecar_paths(out).values():
-            check_output_not_input(side, inputs, option="--out")
-
-
 @app.command()
 def navigate(
     imu: Path = typer.Option(..., "--imu", help=IMU_HELP),
@@ -613,7 +222,7 @@ def navigate(
     from .mechanization.navigator import NavigatorConfig
     from .workflows.navigate import load_navigate_config, run_navigate, run_navigate_aided
     try:
-        _check_navigate_options(
+        check_navigate_options(
             imu=imu, out=out, gnss=gnss, gnss_format=gnss_format, gnss_date=gnss_date,
             states=states, integrator=integrator, coning_samples=coning_samples,
             imu_axes=imu_axes, time_offset=time_offset,
@@ -755,7 +364,7 @@ def demo(
     plus the closed-form check of every attitude algorithm."""
     from .workflows.demo import DEMO_SEED, run_demo
     try:
-        _check_number(seed, "--seed", "a seed", low=0)
+        check_number(seed, "--seed", "a seed", low=0)
         if as_json:
             result = run_demo(out, seed=DEMO_SEED if seed is None else seed,
                               closed_form=not no_closed_form)
@@ -851,17 +460,17 @@ def bench(
     model and of the INS/GNSS filters; the machine load is printed beside the figures."""
     from .workflows.bench import BENCHMARKS, run_bench
     try:
-        _check_number(samples, "--samples", "a number of IMU samples", low=100)
-        _check_number(coning_samples, "--coning-samples", "samples per attitude update",
+        check_number(samples, "--samples", "a number of IMU samples", low=100)
+        check_number(coning_samples, "--coning-samples", "samples per attitude update",
                       low=1, high=6)
-        _check_number(repeats, "--repeats", "a number of repeats", low=1)
+        check_number(repeats, "--repeats", "a number of repeats", low=1)
         kinds = tuple(w.strip() for w in what.split(",") if w.strip())
         if not kinds:
             from .errors import OptionError
             raise OptionError(f"expected a comma-separated list of {', '.join(BENCHMARKS)}, "
-                              f"got {_plain(what)}", "--what")
+                              f"got {plain(what)}", "--what")
         for w in kinds:
-            _check_choice(w, "--what", BENCHMARKS)
+            check_choice(w, "--what", BENCHMARKS)
         result = run_bench(samples, coning_samples, with_pyins=not no_pyins, repeats=repeats,
                            what=kinds)
     except ValueError as exc:
@@ -950,7 +559,7 @@ def convert(
     KF-GINS YAML configuration into navigate settings."""
     from .workflows.convert import run_convert
     try:
-        _check_axes(imu_axes)
+        check_axes(imu_axes)
         if imu_tag is not None and not Path(imu_tag).is_file():
             from .errors import OptionError
             raise OptionError(f"'{imu_tag}': no such file (the RTKLIB time-tag file of a raw "
@@ -1013,9 +622,9 @@ def budget(
         if sc.imu_model is None:
             raise InputError("the scenario has no [imu] table", file=str(scenario))
         span = float(sc.profile.duration)
-        _check_number(dt, "--dt", "a covariance step", low=0, high=span, low_open=True,
+        check_number(dt, "--dt", "a covariance step", low=0, high=span, low_open=True,
                       unit="s (the scenario lasts {:g} s)".format(span))
-        _check_number(duration, "--duration", "a span", low=0, high=span, low_open=True,
+        check_number(duration, "--duration", "a span", low=0, high=span, low_open=True,
                       unit="s (the scenario lasts {:g} s)".format(span))
         aided = "gnss" in sc.aiding and not free_inertial
         if aided:
@@ -1110,8 +719,8 @@ def allan(
                           what="plot file")
         check_output_path(emit_config, "--emit-config", suffixes=(".toml",),
                           inputs=[file, plot], what="TOML file")
-        _check_axes(imu_axes)
-        _check_number(rate, "--rate", "a sample rate", low=0, low_open=True, unit="Hz")
+        check_axes(imu_axes)
+        check_number(rate, "--rate", "a sample rate", low=0, low_open=True, unit="Hz")
         with JobProgress("Allan variance"):
             result = allan_from_file(file, rate=rate, plot=plot, imu_axes=imu_axes)
         if emit_config is not None:
@@ -1241,9 +850,9 @@ def align(
         if method != AlignMethod.transfer:     # transfer refuses --plot below
             check_output_path(plot, "--plot", suffixes=PLOT_SUFFIXES, inputs=[imu],
                               what="plot file")
-        _check_site(lat, alt)
-        _check_number(lon, "--lon", "a longitude", low=-180.0, high=360.0, unit="deg")
-        _check_axes(imu_axes)
+        check_site(lat, alt)
+        check_number(lon, "--lon", "a longitude", low=-180.0, high=360.0, unit="deg")
+        check_axes(imu_axes)
         given = {"--arw": arw, "--vrw": vrw, "--gyro-bias-sigma": gyro_bias_sigma,
                  "--accel-bias-sigma": accel_bias_sigma, "--max-rate-scatter": max_rate_scatter,
                  "--max-force-scatter": max_force_scatter,
@@ -1374,18 +983,17 @@ def study_integration(
     (the data of thesis Fig. 2.10 and 2.11)."""
     import pandas as pd
     from .workflows.study import run_integration_study, tables_to_records
-    from .workflows.study_output import (StudyOutputs, check_number, check_output,
-                                         parse_floats)
+    from .workflows.study_output import StudyOutputs, check_output, parse_floats
     try:
         step_list = parse_floats(steps, "--steps", positive=True, example="0.001,0.005,0.01")
-        check_number(duration, "--duration", positive=True)
+        check_number(duration, "--duration", "a run length", low=0, low_open=True, unit="s")
         for h in step_list:
-            _check_number(h, "--steps", "attitude update intervals", low=0, high=duration,
+            check_number(h, "--steps", "attitude update intervals", low=0, high=duration,
                           low_open=True, unit="s (the --duration)")
-        _check_choice(motion, "--motion", ("oscillation", "coning"))
-        _check_choice(kind, "--kind", ("increments", "rates", "analytic"))
+        check_choice(motion, "--motion", ("oscillation", "coning"))
+        check_choice(kind, "--kind", ("increments", "rates", "analytic"))
         from .mechanization.integrators import get_method
-        _parse_option("--method", get_method, method)
+        parse_option("--method", get_method, method)
         out_path, plot_path = check_output(out, "--out"), check_output(plot, "--plot")
         result, fig = run_integration_study(step_list, motion, kind, method, duration)
         with StudyOutputs() as outputs:
@@ -1450,13 +1058,13 @@ def _calibrate(what: str, imu: Path, segments: Optional[Path], lat: Optional[flo
                static_accel_limit: Optional[float] = None) -> None:
     from .workflows.calibrate import run_calibrate
     try:
-        _check_site(lat, alt)
-        _check_number(rate, "--rate", "a sampling rate", low=0, low_open=True, unit="Hz")
-        _check_number(static_gyro_limit, "--static-gyro-limit", "a gyro scatter", low=0,
+        check_site(lat, alt)
+        check_number(rate, "--rate", "a sampling rate", low=0, low_open=True, unit="Hz")
+        check_number(static_gyro_limit, "--static-gyro-limit", "a gyro scatter", low=0,
                       low_open=True, unit="deg/s")
-        _check_number(static_accel_limit, "--static-accel-limit", "a specific-force scatter",
+        check_number(static_accel_limit, "--static-accel-limit", "a specific-force scatter",
                       low=0, low_open=True, unit="m/s^2")
-        _check_rate_applies(rate, imu)
+        check_rate_applies(rate, imu)
         summary = run_calibrate(what, imu, segments, out, lat=lat, alt=alt, rate=rate,
                                 method=method, accel_unit=accel_unit, gyro_unit=gyro_unit,
                                 static_gyro_limit=static_gyro_limit,
@@ -1606,14 +1214,14 @@ def calibrate_multi_position_cmd(
     the rotations between consecutive poses; every rejected pose is listed."""
     from .workflows.calibrate_multi import run_multi_position
     try:
-        _check_site(lat, alt)
-        _check_choice(model, "--model", ("triangular", "full"))
-        _check_number(rate, "--rate", "a sampling rate", low=0, low_open=True, unit="Hz")
-        _check_number(init_static, "--init-static", "an initial static length", low=0,
+        check_site(lat, alt)
+        check_choice(model, "--model", ("triangular", "full"))
+        check_number(rate, "--rate", "a sampling rate", low=0, low_open=True, unit="Hz")
+        check_number(init_static, "--init-static", "an initial static length", low=0,
                       low_open=True, unit="s")
-        _check_number(min_duration, "--min-duration", "a shortest pose", low=0,
+        check_number(min_duration, "--min-duration", "a shortest pose", low=0,
                       low_open=True, unit="s")
-        _check_rate_applies(rate, imu)
+        check_rate_applies(rate, imu)
         summary = run_multi_position(imu, out, lat=lat, alt=alt, gravity=gravity, rate=rate,
                                      accel_unit=accel_unit, gyro_unit=gyro_unit, model=model,
                                      gyro=not accel_only, init_static=init_static,
@@ -1679,9 +1287,9 @@ def calibrate_reference_cmd(
     from .io.load import ImuOptions
     from .workflows.calibrate_reference import run_reference
     try:
-        _check_number(window, "--window", "an averaging window", low=0, low_open=True,
+        check_number(window, "--window", "an averaging window", low=0, low_open=True,
                       unit="s")
-        _check_axes(imu_axes)
+        check_axes(imu_axes)
         opts = ImuOptions(axes=imu_axes, gyro_unit=gyro_unit, accel_unit=accel_unit)
         summary = run_reference(imu, reference, out, imu_options=opts, lever_arm=lever_arm,
                                 mounting=mounting_used, window=window,
@@ -1727,9 +1335,9 @@ def calibrate_apply_cmd(
     """Correct an IMU file with a calibration (x = K^-1 (u - b - G f)) and write it."""
     from .workflows.calibrate import run_apply
     try:
-        _check_number(rate, "--rate", "a sampling rate", low=0, low_open=True, unit="Hz")
-        _check_axes(imu_axes)
-        _check_rate_applies(rate, imu)
+        check_number(rate, "--rate", "a sampling rate", low=0, low_open=True, unit="Hz")
+        check_axes(imu_axes)
+        check_rate_applies(rate, imu)
         summary = run_apply(imu, calibration, out, rate=rate, imu_axes=imu_axes,
                             accel_unit=accel_unit, gyro_unit=gyro_unit)
     except (InputError, AlgorithmError, ValueError, OSError) as exc:
@@ -1772,9 +1380,9 @@ def diagnose(
     navigation that excludes the isolated sensor (switch-over)."""
     from .workflows.diagnose import run_diagnose
     try:
-        _check_number(seed, "--seed", "a seed", low=0)
+        check_number(seed, "--seed", "a seed", low=0)
         if no_switchover and init is None:
-            _not_applicable("--no-switchover", "without --init/--out (it concerns the "
+            not_applicable("--no-switchover", "without --init/--out (it concerns the "
                             "navigation with switch-over)")
         summary = run_diagnose(imu, config, detector.value, model, inject or (), init, out,
                                switchover=not no_switchover, seed=seed)
@@ -1840,18 +1448,18 @@ def montecarlo(
         if workers is not None and workers < 1:
             raise OptionError(f"expected a number of worker processes >= 1, got {workers}",
                               "--workers")
-        _check_number(seed, "--seed", "a seed", low=0)
+        check_number(seed, "--seed", "a seed", low=0)
         if executor == McExecutor.serial and workers is not None:
-            _not_applicable("--workers", "to --executor serial (one process runs every run)")
+            not_applicable("--workers", "to --executor serial (one process runs every run)")
         if scheduler is not None and executor == McExecutor.serial:
-            _not_applicable("--scheduler", "to --executor serial (it is the address of a "
+            not_applicable("--scheduler", "to --executor serial (it is the address of a "
                             "dask scheduler)")
         if scheduler is not None and not re.fullmatch(r"(?:[a-z]+://)?[^:/\s]+:\d{1,5}",
                                                       scheduler):
             raise OptionError(f"expected a scheduler address such as tcp://host:8786, got "
-                              f"{_plain(scheduler)}", "--scheduler")
+                              f"{plain(scheduler)}", "--scheduler")
         if scheduler is not None and workers is not None:
-            _not_applicable("--workers", "with --scheduler (the dask cluster has its own "
+            not_applicable("--workers", "with --scheduler (the dask cluster has its own "
                             "workers)")
         result = run_scenario_montecarlo(scenario, n, out, seed=seed, executor=executor.value,
                                          workers=workers, scheduler=scheduler, resume=resume,

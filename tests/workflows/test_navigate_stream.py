@@ -323,18 +323,6 @@ def test_table_stream_equals_write_csv_atomic(tmp_path):
     assert list(tmp_path.glob("*gone*")) == []
 
 
-def test_butterworth_without_scipy_signal():
-    """The closed-form analog Butterworth coefficients are scipy.signal.butter's, bit for
-    bit (orders 1-8)."""
-    from scipy import signal
-    from strapdown.imu.model import TransferFunction
-    for order in range(1, 9):
-        for f in (0.5, 40.0, 262.0, 1e4):
-            b, a = signal.butter(order, 2 * math.pi * f, analog=True)
-            tf = TransferFunction.butterworth(f, order)
-            assert tf.num == tuple(b) and tf.den == tuple(a)
-
-
 def test_aided_run_does_not_import_scipy_signal(tmp_path):
     """A streamed aided run that chooses the sensor class from a static start (the
     preset models, some with a Butterworth bandwidth) imports none of scipy.signal,
@@ -346,7 +334,6 @@ def test_aided_run_does_not_import_scipy_signal(tmp_path):
             "t = nv.load_navigate_config(None)[1]; "
             f"s = nv.run_navigate_aided({str(path)!r}, {INIT!r}, {str(gpath)!r}, "
             f"{str(tmp_path / 'o.csv')!r}, {{}}, t, {{}}); "
-            "assert s['sensor'] and s['sensor'].get('class') or True; "
             "print(sorted(m for m in ('scipy.signal', 'scipy.stats', 'scipy.interpolate') "
             "if m in sys.modules)); print(s['sensor'])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

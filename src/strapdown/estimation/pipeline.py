@@ -217,8 +217,11 @@ class IntegrationRun:
     def _events(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         kinds = sorted(self.aids)
         ev_t = np.concatenate([self.aids[k].t for k in kinds])
-        ev_kind = np.concatenate([np.full(len(self.aids[k].t), k) for k in kinds])
-        ev_row = np.concatenate([np.arange(len(self.aids[k].t)) for k in kinds])
+        # compact: 13 bytes an event (86 400 a day of 1 Hz fixes; 10x with 10 Hz)
+        ev_kind = np.concatenate([np.full(len(self.aids[k].t), k, dtype=np.int8)
+                                  for k in kinds])
+        ev_row = np.concatenate([np.arange(len(self.aids[k].t), dtype=np.int32)
+                                 for k in kinds])
         order = np.lexsort((ev_kind, ev_t))
         ev_t, ev_kind, ev_row = ev_t[order], ev_kind[order], ev_row[order]
         return ev_t, ev_kind, ev_row

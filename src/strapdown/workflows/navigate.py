@@ -847,7 +847,7 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
                        baro_path: str | Path | None = None,
                        report: str | Path | None = None,
                        gnss_format: str | None = None, gnss_date: str | None = None,
-                       progress=None, chunk: int = 1 << 14) -> dict[str, Any]:
+                       progress=None, chunk: int = 1 << 13) -> dict[str, Any]:
     """INS/GNSS navigation: read the inputs, run the integration, write the outputs.
 
     Streamed (closed loop without smoothing, no ZUPT detection): the IMU record is
@@ -1126,10 +1126,15 @@ def _run_navigate_aided_stream(imu_path, init, gnss_path, out, navigator, integr
         spool = _SidecarSpool(side, state_names(cfg.error_model()),
                               keep=report is not None or writer.mode == "memory")
 
+        trim = _heap_trimmer()
+
         def on_chunk(run, final: bool) -> None:
             frames = take_epochs(run)
             merge.step(frames.pop("epochs"), final)
             spool.take(frames)
+            del frames
+            if trim is not None:
+                trim(0)
 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", IntegrationHealthWarning)
@@ -1199,6 +1204,21 @@ def _run_navigate_aided_stream(imu_path, init, gnss_path, out, navigator, integr
     if metrics_out is not None:
         summary["metrics"] = metrics_out
     return summary
+
+
+def _heap_trimmer():
+    """glibc's ``malloc_trim`` (None where there is none): called after each chunk of a
+    streamed run, it returns to the system the freed pages that the chunks' arrays of
+    varying size leave inside the heap (glibc's dynamic mmap threshold keeps arrays of
+    up to 32 MB there once such an array was freed); about 10 MB of the peak of an
+    aided run, for less than 1 % of its time."""
+    import ctypes
+    try:
+        fn = ctypes.CDLL(None).malloc_trim
+    except (OSError, AttributeError):
+        return None
+    fn.argtypes, fn.restype = [ctypes.c_size_t], ctypes.c_int
+    return fn
 
 
 class _SidecarSpool:

@@ -180,7 +180,7 @@ def _check_sweep(amplitudes: Sequence[float], freqs: Sequence[float], rate: floa
     """Bandwidth options the sweep can run: cone half-angles below 90 deg, coning
     frequencies below the Nyquist frequency ``rate / 2``, and each point (``max(periods /
     f, min_duration)`` seconds at ``rate``) within :data:`MAX_POINT_SAMPLES` samples."""
-    from ..cli import _check_number
+    from ..cli_checks import check_number as _check_number
     for a in amplitudes:
         _check_number(a, "--amplitudes", "cone half-angles", low=0, high=5400, low_open=True,
                       high_open=True, unit="arcmin")
@@ -228,7 +228,8 @@ def register(study_app: Any) -> None:
         bound."""
         from ..analysis.bandwidth import make_gyro
         from ..analysis.sweep import SweepCaseError
-        from ..cli import _emit_json, _fail, _parse_option, console
+        from ..cli import _emit_json, _fail, console
+        from ..cli_checks import parse_option as _parse_option
         from ..errors import OptionError
         from ..mechanization.integrators import get_method
         from .study_output import StudyOutputs, check_number, check_output
@@ -300,7 +301,9 @@ def register(study_app: Any) -> None:
         """Drift of the modelled inertial frame from level quantization of the gyro
         output versus cycle length for several LSBs (thesis Fig. 3.4)."""
         from ..analysis.sweep import SweepCaseError
-        from ..cli import _check_number, _emit_json, _fail, _parse_option, console
+        from ..cli import _emit_json, _fail, console
+        from ..cli_checks import check_number as _check_number
+        from ..cli_checks import parse_option as _parse_option
         from ..errors import OptionError
         from ..mechanization.integrators import get_method
         from .study_output import StudyOutputs, check_number, check_output, parse_floats

@@ -133,6 +133,10 @@ def register(study_app) -> None:
     """Add ``study wordlength`` and ``study methods`` to the typer app ``study_app``."""
     import typer
 
+    from ..cli_checks import check_number as _check_number
+    from ..cli_checks import check_choice as _check_choice
+    from ..cli_checks import not_applicable as _not_applicable
+
     def _cli():
         from .. import cli
         return cli
@@ -175,14 +179,14 @@ def register(study_app) -> None:
             check_number(duration, "--duration", positive=True)
             check_number(required, "--required", positive=True)
             for c in cyc:
-                cli._check_number(c, "--cycles", "cycle lengths", low=0, high=duration,
+                _check_number(c, "--cycles", "cycle lengths", low=0, high=duration,
                                   low_open=True, unit="s (the --duration)")
             for f in fr:
-                cli._check_number(f, "--freqs", "coning frequencies", low=0,
+                _check_number(f, "--freqs", "coning frequencies", low=0,
                                   high=0.5 / max(cyc), low_open=True, high_open=True,
                                   unit=f"Hz (the Nyquist frequency of the longest --cycles "
                                        f"{max(cyc):g} s)")
-            cli._check_number(duration, "--duration", "a run length", low=0, low_open=True,
+            _check_number(duration, "--duration", "a run length", low=0, low_open=True,
                               high=MAX_RUN_CYCLES * min(cyc),
                               unit=f"s (at most {MAX_RUN_CYCLES:.0e} cycles of the shortest "
                                    "--cycles)")
@@ -193,13 +197,13 @@ def register(study_app) -> None:
                                   "--arithmetic")
             lo_bits, hi_bits = (2, 53) if arithmetic == "float" else (4, 63)
             for b in word:
-                cli._check_number(b, "--bits", f"{arithmetic} word lengths", low=lo_bits,
+                _check_number(b, "--bits", f"{arithmetic} word lengths", low=lo_bits,
                                   high=hi_bits, unit="bits")
             if frac_bits is not None:
                 if arithmetic != "fixed":
-                    cli._not_applicable("--frac-bits", f"to --arithmetic {arithmetic} (it is "
+                    _not_applicable("--frac-bits", f"to --arithmetic {arithmetic} (it is "
                                         "the fraction of a fixed-point word)")
-                cli._check_number(frac_bits, "--frac-bits", "fraction bits", low=1,
+                _check_number(frac_bits, "--frac-bits", "fraction bits", low=1,
                                   high=min(word) - 1, unit="(below the shortest --bits)")
             out_path, plot_path = check_output(out, "--out"), check_output(plot, "--plot")
             result, fig = run_wordlength_study(
@@ -247,10 +251,10 @@ def register(study_app) -> None:
             check_number(duration, "--duration", positive=True)
             check_number(ref_step, "--ref-step", positive=True)
             for option, h in [("--steps", h) for h in st] + [("--ref-step", ref_step)]:
-                cli._check_number(h, option, "update intervals", low=0, high=duration,
+                _check_number(h, option, "update intervals", low=0, high=duration,
                                   low_open=True, unit="s (the --duration)")
-            cli._check_choice(motion, "--motion", ("oscillation", "coning"))
-            cli._check_choice(kind, "--kind", ("analytic", "rates", "increments"))
+            _check_choice(motion, "--motion", ("oscillation", "coning"))
+            _check_choice(kind, "--kind", ("analytic", "rates", "increments"))
             if time_updates < 0:
                 raise OptionError(f"expected an integer >= 0; got {time_updates}",
                                   "--time-updates")
