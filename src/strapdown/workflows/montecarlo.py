@@ -43,6 +43,7 @@ import dataclasses
 import functools
 import json
 import math
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -52,7 +53,8 @@ import pandas as pd
 from ..analysis.metrics import ARCSEC, trajectory_errors
 from ..config import ConfigError, Spec, locate, validate
 from ..errors import InputError
-from ..estimation.integration import FILTERS, IntegrationConfig, integrate
+from ..estimation.integration import (FILTERS, IntegrationConfig, IntegrationHealthWarning,
+                                      integrate)
 from ..estimation.sensor_noise import DYNAMICS, noise_from_model
 from ..motion.aiding import simulate_aiding
 from .demo import DEMO_SCENARIO, INITIAL_ERROR_SIGMA, initial_state
@@ -204,8 +206,13 @@ def scenario_run(scenario: str | Path | dict[str, Any], seed_seq: np.random.Seed
     aids = simulate_aiding(truth, sc.aiding, {k: gens[k] for k in sc.aiding})
     pva0, _ = initial_state(sc.profile.pva(),
                             np.random.default_rng(_child(seed_seq, len(STREAMS))))
-    res = integrate((t, g, a), aids["gnss"], pva0, cfg, baro=aids.get("baro"),
-                    odometer=aids.get("odometer"))
+    with warnings.catch_warnings():
+        # a run's health verdict is a single-run test at 99 %: in an ensemble some runs
+        # fail it by chance (40 runs x windows), and the ensemble's own consistency test
+        # is the NEES below -- a warning from every worker process would be noise
+        warnings.simplefilter("ignore", IntegrationHealthWarning)
+        res = integrate((t, g, a), aids["gnss"], pva0, cfg, baro=aids.get("baro"),
+                        odometer=aids.get("odometer"))
     ep = res.epochs
     err = trajectory_errors(ep, sc.profile.trajectory(ep.index.to_numpy(float)))
     # NEES needs the error in the filter's own states. Its attitude error phi is defined
