@@ -208,7 +208,9 @@ def navigate(
         None, "--time-offset", help="GNSS time-tag offset [s] subtracted from the GNSS times, or "
         "'auto' (estimated from GNSS vs IMU motion, applied when usable) (with --gnss)."),
     allow_degraded: bool = typer.Option(
-        False, "--allow-degraded", help="Exit 0 even when the run is judged failed (with --gnss)."),
+        False, "--allow-degraded", help="Exit 0 even when the run is judged failed (with "
+        "--gnss: the health verdict; without: the solution left the envelope of real "
+        "vehicles)."),
     as_json: bool = typer.Option(False, "--json", help="Print a JSON summary."),
 ) -> None:
     """Pure-inertial navigation of an IMU file (one output row per attitude update),
@@ -218,7 +220,9 @@ def navigate(
     recovery events: strapdown.estimation.health): 'degraded' prints a warning;
     'failed' (most fixes rejected, a reset loop) prints a warning and exits with
     status 3 unless --allow-degraded (the outputs are written either way, to be
-    inspected). Exit status 2: bad input."""
+    inspected). Without --gnss a solution that leaves the envelope of real vehicles
+    (height outside -1 km..100 km, speed above 2 km/s) is 'failed' the same way.
+    Exit status 2: bad input."""
     from .mechanization.navigator import NavigatorConfig
     from .workflows.navigate import load_navigate_config, run_navigate, run_navigate_aided
     try:
@@ -238,8 +242,7 @@ def navigate(
                                                ("--baro", baro),
                                                ("--gnss-format", gnss_format),
                                                ("--gnss-date", gnss_date),
-                                               ("--time-offset", time_offset),
-                                               ("--allow-degraded", allow_degraded or None))
+                                               ("--time-offset", time_offset))
                           if v is not None]
             if aided_only:
                 raise ValueError(f"{aided_only[0]} needs --gnss (aided navigation)")

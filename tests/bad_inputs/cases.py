@@ -614,7 +614,6 @@ def option_cases() -> list[Case]:
              ("navigate", navi, imu, ["--states", "21"], "--states"),
              ("navigate", navi, imu, ["--smooth"], "--smooth"),
              ("navigate", navi, imu, ["--time-offset", "0.1"], "--time-offset"),
-             ("navigate", navi, imu, ["--allow-degraded"], "--allow-degraded"),
              ("navigate", navi, imu, ["--gnss-date", "2024-03-01"], "--gnss-date"),
              ("navigate", nav, imu, [], "--init"),
              ("navigate-aided", navi + ["--gnss", "{d}/gnss.csv"], gnss,

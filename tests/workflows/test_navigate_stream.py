@@ -279,14 +279,15 @@ def test_aided_stream_sidecars_written_as_it_goes(tmp_path, monkeypatch):
     sa = nv.run_navigate_aided(path, INIT, gpath, a, {}, table, {}, chunk=997, **args)
     n_stream_feeds = len(held)
     sb = nv._run_navigate_aided_memory(path, INIT, gpath, b, {}, table, {}, **args)
+    # ~10 s of data a chunk: at most a chunk's updates (GNSS 1, baro 2, odometer 5 Hz)
+    n_upd = sb["measurements"]["accepted"] + sb["measurements"]["rejected"]
+    assert n_stream_feeds >= 5 and max(held[:n_stream_feeds]) <= 10 * 8 + 20 < n_upd / 3
     side_a, side_b = _sidecars(a), _sidecars(b)
     assert a.read_bytes() == b.read_bytes()
     assert side_a.keys() == side_b.keys() and side_a == side_b
     n_rej = side_a["rejected"].count(b"\n") - 1
     assert n_rej >= 3 and sa["measurements"]["rejected"] == n_rej
-    n_upd = side_a["innovations"].count(b"\n") - 1
-    # ~10 s of data a chunk: at most a chunk's updates (GNSS 1, baro 2, odometer 5 Hz)
-    assert n_stream_feeds >= 5 and max(held[:n_stream_feeds]) <= 10 * 8 + 20 < n_upd / 3
+    assert side_a["innovations"].count(b"\n") - 1 == n_upd
     for key in ("measurements", "final_sigma", "health", "final"):
         assert sa[key] == sb[key], key
 
@@ -340,3 +341,29 @@ def test_aided_run_does_not_import_scipy_signal(tmp_path):
                          check=True).stdout.splitlines()
     assert out[0] == "[]", out
     assert "class" in out[1], out
+
+
+def test_inertial_solution_leaving_the_envelope_fails(tmp_path):
+    """An unaided run that ends 69 km below the ellipsoid is judged failed (warning, exit
+    3; --allow-degraded exits 0), not reported as a result: a stationary IMU navigated
+    from a heading 90 deg off leaves the envelope of real vehicles (|h| <= 100 km,
+    speed <= 2 km/s) within minutes -- the drift of an unaided INS, in closed form the
+    tilt error g * dpsi * w_ie * cos(lat) * t^2 / 2 growing into the vertical channel."""
+    from typer.testing import CliRunner
+
+    from strapdown.cli import app
+    from strapdown.io.imu_csv import write_imu
+    from strapdown.motion.analytic import Stationary
+    motion = Stationary.from_deg(45.0, 30.0, 100.0, 0.0, 0.0, 0.0)
+    t = np.arange(0, 1800.0 + 1e-9, 0.05)
+    write_imu(motion.imu_increments(t), tmp_path / "imu.csv")
+    args = ["navigate", "--imu", str(tmp_path / "imu.csv"), "--out", str(tmp_path / "o.csv"),
+            "--init", "45,30,100,0,0,0,0,0,90"]
+    res = CliRunner().invoke(app, args)
+    assert res.exit_code == 3, res.output
+    assert "left the plausible envelope" in res.stderr
+    res = CliRunner().invoke(app, args + ["--allow-degraded"])
+    assert res.exit_code == 0, res.output
+    # a good --init: the same record stays inside and exits 0 without a warning
+    res = CliRunner().invoke(app, args[:-1] + ["45,30,100,0,0,0,0,0,0"])
+    assert res.exit_code == 0 and "warning" not in res.stderr, res.output

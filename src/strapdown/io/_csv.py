@@ -24,7 +24,7 @@ import itertools
 import math
 import os
 import warnings
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -65,6 +65,39 @@ def suggest_name(expected: str, found: Iterable[str]) -> str | None:
             return low[alias]
     close = difflib.get_close_matches(expected.lower(), list(low), n=1, cutoff=0.6)
     return low[close[0]] if close else None
+
+
+def parse_header(header: str, quoted: bool, name: str, row: int,
+                 rename: Mapping[str, str] | None = None, hint: str = "") -> list[str]:
+    """Column names of the header line ``header`` (line ``row`` of file ``name``).
+
+    Split on commas (by :mod:`csv` when the file has quotes), stripped of blanks and
+    quotes, then renamed (``rename``: the ``--columns our=file`` pairs, each of which must
+    name a column). A header whose every field is a number is a missing header (``hint``:
+    an example of the expected names, e.g. ``" such as 't,gyro_x,...'"``).
+
+    Raises
+    ------
+    InputError
+        A missing header row, or a ``--columns`` name not in the header.
+    """
+    names = next(csv.reader([header])) if quoted else header.split(",")
+    names = [n.strip().strip('"').strip() for n in names]
+    if all(_is_number(n) for n in names if n):
+        raise InputError(f"missing header row: the first non-comment line looks like data "
+                         f"('{_shorten(header)}'); expected column names{hint} (or declare "
+                         "the fields of a file without header with --columns a,b,c)",
+                         file=name, row=row)
+    if rename:
+        for old in rename:
+            if old not in names:
+                guess = suggest_name(old, names)
+                did = f" (did you mean '{guess}'?)" if guess else ""
+                raise InputError(f"--columns names '{old}', which is not in the header{did}; "
+                                 f"found columns: {_listing(names)}", file=name, row=row,
+                                 column=old)
+        names = [rename.get(n, n) for n in names]
+    return names
 
 
 class CsvTable:
@@ -187,25 +220,7 @@ class CsvTable:
                        comments)
         header_index = index
         header = buf[found[0]:found[1]].decode("utf-8", errors="replace").strip()
-        if quoted:
-            header_names = next(csv.reader([header]))
-        else:
-            header_names = header.split(",")
-        header_names = [n.strip().strip('"').strip() for n in header_names]
-        if all(_is_number(n) for n in header_names if n):
-            raise InputError(f"missing header row: the first non-comment line looks like data "
-                             f"('{_shorten(header)}'); expected column names{hint} (or "
-                             "declare the fields of a file without header with --columns "
-                             "a,b,c)", file=name, row=header_index + 1)
-        if rename:
-            for old in rename:
-                if old not in header_names:
-                    guess = suggest_name(old, header_names)
-                    hint2 = f" (did you mean '{guess}'?)" if guess else ""
-                    raise InputError(f"--columns names '{old}', which is not in the header"
-                                     f"{hint2}; found columns: {_listing(header_names)}",
-                                     file=name, row=header_index + 1, column=old)
-            header_names = [rename.get(n, n) for n in header_names]
+        header_names = parse_header(header, quoted, name, header_index + 1, rename, hint)
         return cls(name, buf, header_index, header_names, quoted, min(found[1] + 1, size),
                    header_index + 1, comments)
 

@@ -59,16 +59,14 @@ import itertools
 import math
 import os
 from collections.abc import Iterator
-from dataclasses import dataclass, replace
-from pathlib import Path
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
 from strapdown.errors import InputError, OptionError
-from strapdown.io._csv import (_BOM, _SPECIAL_SET, CsvTable, _check_min_rows, _fmt,
-                               _is_number, _listing, _shorten, check_increasing,
-                               suggest_name)
+from strapdown.io._csv import (_BOM, CsvTable, _check_min_rows, _fmt, _listing,
+                               check_increasing, parse_header, suggest_name)
 
 __all__ = ["ImuChunk", "ImuStream", "open_imu_stream", "PREFIX_SAMPLES", "BLOCK_BYTES"]
 
@@ -171,22 +169,8 @@ def _find_header(name: str, fh, rename: dict[str, str] | None
             continue
         break
     header = head[pos:end].decode("utf-8", errors="replace").strip()
-    names = next(csv.reader([header])) if '"' in header else header.split(",")
-    names = [n.strip().strip('"').strip() for n in names]
-    if all(_is_number(n) for n in names if n):
-        raise InputError(f"missing header row: the first non-comment line looks like data "
-                         f"('{_shorten(header)}'); expected column names such as "
-                         f"'{_EXAMPLE}' (or declare the fields of a file without header "
-                         "with --columns a,b,c)", file=name, row=index + 1)
-    if rename:
-        for old in rename:
-            if old not in names:
-                guess = suggest_name(old, names)
-                hint = f" (did you mean '{guess}'?)" if guess else ""
-                raise InputError(f"--columns names '{old}', which is not in the header"
-                                 f"{hint}; found columns: {_listing(names)}",
-                                 file=name, row=index + 1, column=old)
-        names = [rename.get(n, n) for n in names]
+    names = parse_header(header, '"' in header, name, index + 1, rename,
+                         f" such as '{_EXAMPLE}'")
     return names, index + 1, index + 1, head[min(end + 1, len(head)):]
 
 

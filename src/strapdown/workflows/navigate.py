@@ -135,7 +135,7 @@ def run_navigate(imu_path: str | Path, init: str, out: str | Path,
     n = 0
     attrs = dict(time_origin=stream.time_origin, gps_week=stream.gps_week)
     writer = SolutionStream(out, attrs, name=Path(out).stem)
-    last = None
+    last = left = None
     with writer:
         frames = [trajectory_with_initial(pva, t0, np.empty((0, 14)))]
         for piece in stream.chunks(chunk):
@@ -146,6 +146,8 @@ def run_navigate(imu_path: str | Path, init: str, out: str | Path,
                 raise InputError(f"navigation diverged (non-finite state) at t = {bad:.6f} s",
                                  file=str(imu_path))
             frames.append(trajectory_frame(rows))
+            if left is None:
+                left = outside_envelope(frames[-1])
             for frame in frames:
                 if not len(frame):
                     continue
@@ -175,7 +177,33 @@ def run_navigate(imu_path: str | Path, init: str, out: str | Path,
                "report": None if report is None else str(Path(report) / "index.html")}
     if summary_metrics is not None:
         summary["metrics"] = summary_metrics
+    if left is not None:
+        summary["health"] = {"status": "failed", "reasons": [
+            f"the inertial solution left the plausible envelope at t = {left[0]:.3f} s "
+            f"({left[1]}): unaided, its errors grow without bound (a free vertical channel, "
+            "initial attitude or sensor errors); use --altitude fixed or damped, a better "
+            "--init, or aid it with --gnss"]}
     return summary
+
+
+def outside_envelope(traj: pd.DataFrame) -> tuple[float, str] | None:
+    """The first row of ``traj`` outside the envelope of real vehicles, ``(t, what)``, or
+    None: a height outside :data:`strapdown.io.plausibility.ALT_RANGE` or a speed above
+    :data:`~strapdown.io.plausibility.MAX_SPEED` (the bounds ``--init`` is held to)."""
+    from ..io.plausibility import ALT_RANGE, MAX_SPEED
+    if not len(traj):
+        return None
+    alt = traj["alt"].to_numpy()
+    speed = np.sqrt(traj["VN"].to_numpy() ** 2 + traj["VE"].to_numpy() ** 2
+                    + traj["VD"].to_numpy() ** 2)
+    bad = (alt < ALT_RANGE[0]) | (alt > ALT_RANGE[1]) | (speed > MAX_SPEED)
+    if not bad.any():
+        return None
+    k = int(np.argmax(bad))
+    what = (f"height {alt[k]:.1f} m outside [{ALT_RANGE[0]:g}, {ALT_RANGE[1]:g}] m"
+            if not ALT_RANGE[0] <= alt[k] <= ALT_RANGE[1]
+            else f"speed {speed[k]:.1f} m/s above {MAX_SPEED:g} m/s")
+    return float(traj.index[k]), what
 
 
 #: Most rows of the trajectory the HTML report of a streamed run is drawn from.
@@ -836,6 +864,107 @@ def _merge_epochs(traj: pd.DataFrame, epochs: pd.DataFrame, tol: float = 1e-9) -
                         copy=False)
 
 
+def _aided_start(t, dth, dv, gnss: pd.DataFrame, ginfo: dict, given: Mapping[str, Any],
+                 integration: Mapping[str, Any], overrides: Mapping[str, Any],
+                 navigator: Mapping[str, Any], source: str | None, time_offset,
+                 gnss_path: str | Path, t_end: float):
+    """The start of an aided run from the first IMU samples ``t, dth, dv`` (the whole
+    record in memory, the first piece when streamed) and the prepared fixes: the filter
+    configuration from the data (:func:`data_integration_config`), the ``--time-offset``,
+    the checks of the fixes against ``--init`` (:func:`check_gnss_against_init`), and the
+    initial state -- given, or by :func:`strapdown.alignment.auto.auto_initialize`, which
+    starts the navigation at sample ``k0`` (the fixes before it dropped).
+
+    Returns ``(gnss, cfg, pva, k0, (sensor_info, offset_info, init_info))``.
+    """
+    cfg, sensor_info = data_integration_config(
+        t, dth, dv, gnss, integration, overrides, source=source,
+        coning_samples=overrides.get("coning_samples") or navigator.get("coning_samples"))
+    offset_info = None
+    if time_offset is not None:
+        gnss, offset_info = _apply_time_offset(t, dth, dv, gnss, time_offset, t_end=t_end)
+    check_gnss_against_init(given, gnss, ginfo, gnss_path, float(t[0]))
+    init_info: dict[str, Any] = {"given": given}
+    k0 = 0
+    if all(v is not None for v in given.values()):
+        pva = {k: float(v) for k, v in given.items()}
+        init_info["method"] = "given"
+        if integration.get("sigma_att") is None:
+            # a typed-in attitude: a level within a degree, a heading within ten
+            cfg = replace(cfg, sigma_att=GIVEN_ATTITUDE_SIGMA)
+    else:
+        from ..alignment.auto import auto_initialize
+        auto = auto_initialize(t, dth, dv, gnss, given=given, arw=cfg.arw, vrw=cfg.vrw,
+                               gyro_bias=cfg.sigma_gyro_bias,
+                               accel_bias=cfg.sigma_accel_bias, lever_arm=cfg.lever_arm)
+        pva = auto.pva0
+        cfg = replace(cfg, sigma_pos=tuple(auto.sigma_pos), sigma_vel=tuple(auto.sigma_vel),
+                      sigma_att=tuple(auto.sigma_att))
+        k0 = int(np.searchsorted(t, auto.t_start - 1e-9))
+        gnss = gnss[gnss.index.to_numpy(float) > t[k0]]
+        if len(gnss) == 0:
+            raise InputError("no GNSS epoch after the initialisation time "
+                             f"{float(t[k0]):.3f} s", file=str(gnss_path))
+        init_info.update(method=auto.method, t_start=float(t[k0]), line=auto.init_line(),
+                         report=auto.report)
+    return gnss, cfg, pva, k0, (sensor_info, offset_info, init_info)
+
+
+def _read_aids(odometer_path, baro_path, t_start: float, t_end: float):
+    """``(odometer, n_odometer, baro, n_baro)``: the odometer and barometer files read
+    (or None), each cut to the navigated span ``[t_start, t_end]`` (the counts are of the
+    whole files, for the summary); a baro file without ``sigma_alt`` gets
+    :data:`BARO_SIGMA`."""
+    odometer, n_odo = None, 0
+    if odometer_path is not None:
+        from ..io.odometer_csv import read_odometer
+        odometer = read_odometer(odometer_path)
+        n_odo = len(odometer)
+        odometer = odometer[(odometer.index >= t_start) & (odometer.index <= t_end)]
+    baro, n_baro = None, 0
+    if baro_path is not None:
+        from ..io.baro_csv import read_baro
+        baro = read_baro(baro_path)
+        n_baro = len(baro)
+        baro = baro[(baro.index > t_start) & (baro.index <= t_end)]
+        if "sigma_alt" not in baro.columns:
+            baro = baro.assign(sigma_alt=BARO_SIGMA)
+    return odometer, n_odo, baro, n_baro
+
+
+def _aided_summary(imu_path, kind: str, gnss_path, ginfo: dict, calibration, report,
+                   odometer: tuple, baro: tuple, out, side: dict, cfg, res,
+                   info: tuple) -> dict[str, Any]:
+    """The parts of an aided run's summary that the streamed and the in-memory run share:
+    inputs and their epoch counts (``odometer``/``baro``: ``(path, frame used, epochs in
+    the file)``), outputs, the filter configuration, timing and health; ``info``:
+    ``(init, time_offset, sensor)``."""
+    odometer_path, odometer_used, n_odo = odometer
+    baro_path, baro_used, n_baro = baro
+    init_info, offset_info, sensor_info = info
+    return {
+        "imu": str(imu_path), "kind": kind, "gnss": str(gnss_path),
+        "gnss_epochs": ginfo["epochs"], "gnss_epochs_used": ginfo["used_epochs"],
+        "gnss_stale": ginfo["stale"], "gnss_velocity": ginfo["velocity"],
+        "odometer": None if odometer_path is None else str(odometer_path),
+        "calibration": None if calibration is None else str(calibration),
+        "odometer_epochs": n_odo, "baro": None if baro_path is None else str(baro_path),
+        "baro_epochs": n_baro, "baro_epochs_used": 0 if baro_used is None else len(baro_used),
+        "gnss_outside_imu_span": ginfo["outside_imu_span"],
+        "gnss_time_scale": ginfo["time_scale"], "gnss_checks": list(ginfo.get("checks") or []),
+        "report": None if report is None else str(Path(report) / "index.html"),
+        "odometer_epochs_used": 0 if odometer_used is None else len(odometer_used),
+        "mode": "aided", "out": str(out), "sidecars": {k: str(v) for k, v in side.items()},
+        "filter": cfg.filter, "states": cfg.states, "feedback": cfg.feedback,
+        "config": {f.name: (asdict(getattr(cfg, f.name)) if is_dataclass(getattr(cfg, f.name))
+                            else getattr(cfg, f.name)) for f in fields(cfg)},
+        "timing": res.timing,
+        "covariance_repairs": res.diagnostics.get("covariance_repairs", 0),
+        "init": init_info, "time_offset": offset_info, "sensor": sensor_info,
+        "health": res.health,
+    }
+
+
 def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | Path,
                        out: str | Path, navigator: Mapping[str, Any],
                        integration: Mapping[str, Any], overrides: Mapping[str, Any],
@@ -855,8 +984,20 @@ def run_navigate_aided(imu_path: str | Path, init: str | None, gnss_path: str | 
     fed to :func:`strapdown.estimation.integration.integrate_stream`, and the
     trajectory rows, with the corrected GNSS-epoch rows merged in as
     :func:`_merge_epochs` does, go to the output as they come
-    (:class:`strapdown.io.save_stream.SolutionStream`); the per-epoch frames (σ,
-    innovations, rejected, events, sensor errors) stay in memory. The settings taken
+    (:class:`strapdown.io.save_stream.SolutionStream`), and so do the per-epoch
+    sidecars (σ, sensor errors, innovations, rejected: :class:`_SidecarSpool`, taken
+    from the run after each chunk by
+    :func:`strapdown.estimation.integration.take_epochs`; the same bytes as the
+    in-memory workflow writes). What the end of the run needs is kept compact: the
+    health summary's digest of the innovations
+    (:class:`strapdown.estimation.health.InnovationDigest`, 10 bytes an update), the
+    last σ, the counts; the recovery events (few) are written at the end. Memory then
+    does not grow with the record except by the aids' own arrays (GNSS: the frame
+    and :class:`~strapdown.estimation.aids.GnssAid`, about 200 bytes a fix) and
+    13 bytes an aid epoch. With ``report`` (the plots need the series) or an output
+    format written in memory (KML, GPX, GeoJSON, ``.pos``, ``.nav``) the per-epoch
+    frames are kept too and memory grows with the record (about 0.6 kB an epoch);
+    ``smooth`` runs in memory (below). The settings taken
     from the data -- the sensor class from the static start, the automatic
     initialisation, ``--time-offset auto`` and the IMU interval of the covariance
     steps -- are computed on the record's first piece
@@ -1047,53 +1188,20 @@ def _run_navigate_aided_stream(imu_path, init, gnss_path, out, navigator, integr
     gnss, ginfo = prepare_gnss(gnss_path, float(t[0]), t_end, integration,
                                time_origin=stream.time_origin, gps_week=stream.gps_week,
                                fmt=gnss_format, date=gnss_date)
-    cfg, sensor_info = data_integration_config(
-        t, dth, dv, gnss, integration, overrides, source=source,
-        coning_samples=overrides.get("coning_samples") or navigator.get("coning_samples"))
-    offset_info = None
-    if time_offset is not None:
-        gnss, offset_info = _apply_time_offset(t, dth, dv, gnss, time_offset, t_end=t_end)
-    check_gnss_against_init(given, gnss, ginfo, gnss_path, float(t[0]))
-    init_info: dict[str, Any] = {"given": given}
-    k0 = 0
-    if all(v is not None for v in given.values()):
-        pva = {k: float(v) for k, v in given.items()}
-        init_info["method"] = "given"
-        if integration.get("sigma_att") is None:
-            cfg = replace(cfg, sigma_att=GIVEN_ATTITUDE_SIGMA)
-    else:
-        from ..alignment.auto import auto_initialize
-        auto = auto_initialize(t, dth, dv, gnss, given=given, arw=cfg.arw, vrw=cfg.vrw,
-                               gyro_bias=cfg.sigma_gyro_bias,
-                               accel_bias=cfg.sigma_accel_bias, lever_arm=cfg.lever_arm)
-        pva = auto.pva0
-        cfg = replace(cfg, sigma_pos=tuple(auto.sigma_pos), sigma_vel=tuple(auto.sigma_vel),
-                      sigma_att=tuple(auto.sigma_att))
-        k0 = int(np.searchsorted(t, auto.t_start - 1e-9))
-        gnss = gnss[gnss.index.to_numpy(float) > t[k0]]
-        if len(gnss) == 0:
-            raise InputError("no GNSS epoch after the initialisation time "
-                             f"{float(t[k0]):.3f} s", file=str(gnss_path))
-        init_info.update(method=auto.method, t_start=float(t[k0]), line=auto.init_line(),
-                         report=auto.report)
+    gnss, cfg, pva, k0, start_info = _aided_start(
+        t, dth, dv, gnss, ginfo, given, integration, overrides, navigator, source,
+        time_offset, gnss_path, t_end)
+    sensor_info, offset_info, init_info = start_info
     t_start = float(t[k0])
     dt_imu = float(np.median(np.diff(t[k0:])))
-    odometer, n_odo = None, 0
-    if odometer_path is not None:
-        from ..io.odometer_csv import read_odometer
-        odometer = read_odometer(odometer_path)
-        n_odo = len(odometer)
-        odometer = odometer[(odometer.index >= t_start) & (odometer.index <= t_end)]
-    baro, n_baro = None, 0
-    if baro_path is not None:
-        from ..io.baro_csv import read_baro
-        baro = read_baro(baro_path)
-        n_baro = len(baro)
-        baro = baro[(baro.index > t_start) & (baro.index <= t_end)]
-        if "sigma_alt" not in baro.columns:
-            baro = baro.assign(sigma_alt=BARO_SIGMA)
+    odometer, n_odo, baro, n_baro = _read_aids(odometer_path, baro_path, t_start, t_end)
     n_est = _samples_estimate(first.t, t_end)
     del t, dth, dv, first        # served by stream.chunks, not kept for the run
+    # the run keeps the fixes as its own arrays (GnssAid): the frame (~60 bytes a fix)
+    # is dropped once the run is built, unless the report plots it
+    gnss_for_run = [gnss]
+    if report is None:
+        del gnss
     truth_frame = load_trajectory(truth) if truth is not None else None
     metrics = _TruthMetrics(truth_frame, truth) if truth is not None else None
     attrs = dict(time_origin=stream.time_origin, gps_week=stream.gps_week)
@@ -1138,7 +1246,8 @@ def _run_navigate_aided_stream(imu_path, init, gnss_path, out, navigator, integr
 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", IntegrationHealthWarning)
-            res = integrate_stream(pieces, gnss, pva, cfg, dt_imu=dt_imu, t_end=t_end,
+            res = integrate_stream(pieces, gnss_for_run.pop(), pva, cfg, dt_imu=dt_imu,
+                                   t_end=t_end,
                                    sink=merge.rows, baro=baro, odometer=odometer,
                                    progress=progress, n_total=n_est - k0,
                                    on_chunk=on_chunk)
@@ -1170,37 +1279,19 @@ def _run_navigate_aided_stream(imu_path, init, gnss_path, out, navigator, integr
     counts = {typ: dict(zip(("accepted", "rejected"), spool.counts[typ]))
               for typ in sorted(spool.counts)}
     last = merge.last.iloc[-1]
-    summary = {
-        "imu": str(imu_path), "kind": stream.kind, "samples": int(res.timing["imu_samples"]),
-        "gnss": str(gnss_path),
-        "gnss_epochs": ginfo["epochs"], "gnss_epochs_used": ginfo["used_epochs"],
-        "gnss_stale": ginfo["stale"], "gnss_velocity": ginfo["velocity"],
-        "odometer": None if odometer_path is None else str(odometer_path),
-        "calibration": None if calibration is None else str(calibration),
-        "odometer_epochs": n_odo, "baro": None if baro_path is None else str(baro_path),
-        "baro_epochs": n_baro, "baro_epochs_used": 0 if baro is None else len(baro),
-        "gnss_outside_imu_span": ginfo["outside_imu_span"],
-        "gnss_time_scale": ginfo["time_scale"], "gnss_checks": list(ginfo.get("checks") or []),
-        "report": None if report is None else str(Path(report) / "index.html"),
-        "odometer_epochs_used": 0 if odometer is None else len(odometer),
+    summary = _aided_summary(imu_path, stream.kind, gnss_path, ginfo, calibration, report,
+                             (odometer_path, odometer, n_odo), (baro_path, baro, n_baro),
+                             out, side, cfg, res, (init_info, offset_info, sensor_info))
+    summary.update({
+        "samples": int(res.timing["imu_samples"]),
         "zupt_standstills": 0, "zupt_epochs": 0,
-        "mode": "aided", "output": "closed-loop", "rows": writer.rows, "out": str(out),
-        "sidecars": {k: str(v) for k, v in side.items()},
-        "t0": t_start, "t1": float(merge.last.index[-1]),
-        "filter": cfg.filter, "states": cfg.states, "feedback": cfg.feedback,
-        "smooth": False,
+        "output": "closed-loop", "rows": writer.rows,
+        "t0": t_start, "t1": float(merge.last.index[-1]), "smooth": False,
         "measurements": {"accepted": int(sum(c[0] for c in spool.counts.values())),
                          "rejected": int(spool.streams["rejected"].rows), "by_type": counts},
-        "config": {f.name: (asdict(getattr(cfg, f.name)) if is_dataclass(getattr(cfg, f.name))
-                            else getattr(cfg, f.name)) for f in fields(cfg)},
-        "timing": res.timing,
-        "covariance_repairs": res.diagnostics.get("covariance_repairs", 0),
         "final": {c: float(last[c]) for c in PVA_COLUMNS},
         "final_sigma": {str(c): float(v) for c, v in spool.last_sigma.items()}
-        if spool.last_sigma is not None else {},
-        "init": init_info, "time_offset": offset_info, "sensor": sensor_info,
-        "health": res.health,
-    }
+        if spool.last_sigma is not None else {}})
     if metrics_out is not None:
         summary["metrics"] = metrics_out
     return summary
@@ -1366,51 +1457,13 @@ def _run_navigate_aided_memory(imu_path: str | Path, init: str | None, gnss_path
     gnss, ginfo = prepare_gnss(gnss_path, float(t[0]), float(t[-1]), integration,
                                time_origin=imu.time_origin, gps_week=imu.gps_week,
                                fmt=gnss_format, date=gnss_date)
-    cfg, sensor_info = data_integration_config(
-        t, dth, dv, gnss, integration, overrides, source=source,
-        coning_samples=overrides.get("coning_samples") or navigator.get("coning_samples"))
-    offset_info = None
-    if time_offset is not None:
-        gnss, offset_info = _apply_time_offset(t, dth, dv, gnss, time_offset)
-    check_gnss_against_init(given, gnss, ginfo, gnss_path, float(t[0]))
-    init_info: dict[str, Any] = {"given": given}
-    if all(v is not None for v in given.values()):
-        pva = {k: float(v) for k, v in given.items()}
-        init_info["method"] = "given"
-        if integration.get("sigma_att") is None:
-            # a typed-in attitude: a level within a degree, a heading within ten
-            cfg = replace(cfg, sigma_att=GIVEN_ATTITUDE_SIGMA)
-    else:
-        from ..alignment.auto import auto_initialize
-        auto = auto_initialize(t, dth, dv, gnss, given=given, arw=cfg.arw, vrw=cfg.vrw,
-                               gyro_bias=cfg.sigma_gyro_bias,
-                               accel_bias=cfg.sigma_accel_bias, lever_arm=cfg.lever_arm)
-        pva = auto.pva0
-        cfg = replace(cfg, sigma_pos=tuple(auto.sigma_pos), sigma_vel=tuple(auto.sigma_vel),
-                      sigma_att=tuple(auto.sigma_att))
-        k0 = int(np.searchsorted(t, auto.t_start - 1e-9))
-        t, dth, dv = t[k0:], dth[k0:], dv[k0:]
-        gnss = gnss[gnss.index.to_numpy(float) > t[0]]
-        if len(gnss) == 0:
-            raise InputError("no GNSS epoch after the initialisation time "
-                             f"{float(t[0]):.3f} s", file=str(gnss_path))
-        init_info.update(method=auto.method, t_start=float(t[0]), line=auto.init_line(),
-                         report=auto.report)
-    odometer, n_odo = None, 0
-    if odometer_path is not None:
-        from ..io.odometer_csv import read_odometer
-        odometer = read_odometer(odometer_path)
-        n_odo = len(odometer)
-        inside = (odometer.index >= t[0]) & (odometer.index <= t[-1])
-        odometer = odometer[inside]      # the IMU span decides; counted in the summary
-    baro, n_baro = None, 0
-    if baro_path is not None:
-        from ..io.baro_csv import read_baro
-        baro = read_baro(baro_path)
-        n_baro = len(baro)
-        baro = baro[(baro.index > t[0]) & (baro.index <= t[-1])]
-        if "sigma_alt" not in baro.columns:
-            baro = baro.assign(sigma_alt=BARO_SIGMA)
+    gnss, cfg, pva, k0, start_info = _aided_start(
+        t, dth, dv, gnss, ginfo, given, integration, overrides, navigator, source,
+        time_offset, gnss_path, float(t[-1]))
+    sensor_info, offset_info, init_info = start_info
+    t, dth, dv = t[k0:], dth[k0:], dv[k0:]
+    odometer, n_odo, baro, n_baro = _read_aids(odometer_path, baro_path, float(t[0]),
+                                               float(t[-1]))
     zupt, n_still = None, 0
     if integration["zupt"] == "detect":
         from ..estimation.zupt import detect_standstill, standstill_epochs
@@ -1490,36 +1543,20 @@ def _run_navigate_aided_memory(imu_path: str | Path, init: str | None, gnss_path
         counts[typ] = {"accepted": int(inn["accepted"][sel].sum()),
                        "rejected": int((~inn["accepted"][sel].astype(bool)).sum())}
     last = traj.iloc[-1]
-    summary = {
-        "imu": str(imu_path), "kind": imu.kind, "samples": len(t), "gnss": str(gnss_path),
-        "gnss_epochs": ginfo["epochs"], "gnss_epochs_used": ginfo["used_epochs"],
-        "gnss_stale": ginfo["stale"], "gnss_velocity": ginfo["velocity"],
-        "odometer": None if odometer_path is None else str(odometer_path),
-        "calibration": None if calibration is None else str(calibration),
-        "odometer_epochs": n_odo, "baro": None if baro_path is None else str(baro_path),
-        "baro_epochs": n_baro, "baro_epochs_used": 0 if baro is None else len(baro),
-        "gnss_outside_imu_span": ginfo["outside_imu_span"],
-        "gnss_time_scale": ginfo["time_scale"], "gnss_checks": list(ginfo.get("checks") or []),
-        "report": None if report is None else str(Path(report) / "index.html"),
-        "odometer_epochs_used": 0 if odometer is None else len(odometer),
+    summary = _aided_summary(imu_path, imu.kind, gnss_path, ginfo, calibration, report,
+                             (odometer_path, odometer, n_odo), (baro_path, baro, n_baro),
+                             out, side, cfg, res, (init_info, offset_info, sensor_info))
+    summary.update({
+        "samples": len(t),
         "zupt_standstills": n_still, "zupt_epochs": 0 if zupt is None else len(zupt),
-        "mode": "aided", "output": kind, "rows": len(traj), "out": str(out),
-        "sidecars": {k: str(v) for k, v in side.items()},
+        "output": kind, "rows": len(traj),
         "t0": float(traj.index[0]), "t1": float(traj.index[-1]),
-        "filter": cfg.filter, "states": cfg.states, "feedback": cfg.feedback,
         "smooth": bool(getattr(cfg, "smooth", False)),
         "measurements": {"accepted": int(inn["accepted"].sum()) if len(inn) else 0,
                          "rejected": int(len(res.rejected)), "by_type": counts},
-        "config": {f.name: (asdict(getattr(cfg, f.name)) if is_dataclass(getattr(cfg, f.name))
-                            else getattr(cfg, f.name)) for f in fields(cfg)},
-        "timing": res.timing,
-        "covariance_repairs": res.diagnostics.get("covariance_repairs", 0),
         "final": {c: float(last[c]) for c in PVA_COLUMNS},
         "final_sigma": {str(c): float(sigma[c].iloc[-1]) for c in sigma.columns if c != "t"}
-        if len(sigma) else {},
-        "init": init_info, "time_offset": offset_info, "sensor": sensor_info,
-        "health": res.health,
-    }
+        if len(sigma) else {}})
     if metrics is not None:
         summary["metrics"] = metrics
     return summary
