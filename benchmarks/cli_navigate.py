@@ -125,6 +125,10 @@ def navigate_argv(paths: dict[str, Path], out: Path, aided: bool = True,
     if aided:
         argv += ["--gnss", str(paths["gnss_short" if short else "gnss"]),
                  "--config", str(paths["config"])]
+    else:
+        # an hour unaided may leave the envelope of real vehicles (exit 3): timed all the
+        # same, the outputs are written either way
+        argv += ["--allow-degraded"]
     return argv
 
 

@@ -96,7 +96,10 @@ def run_child(args: list[str]) -> dict:
 
 
 def _command(folder: Path, mode: str, out: Path) -> list[str]:
-    extra = ["--gnss", str(folder / "gnss.csv")] if mode == "aided" else []
+    # unaided, the vertical channel of a stationary record diverges (time constant
+    # sqrt(R / 2g) ~ 10 min) and leaves the envelope within hours: the height is held
+    extra = (["--gnss", str(folder / "gnss.csv")] if mode == "aided"
+             else ["--altitude", "fixed"])
     return ["strapdown", "navigate", "--imu", str(folder / "imu.csv"), "--init", INIT,
             *extra, "--out", str(out)]
 
@@ -118,8 +121,8 @@ def check_equal(folder: Path, minutes: float, rate: float) -> dict[str, bool]:
         if mode == "inertial":
             d = read_imu(imu)
             pva = nv.parse_init(INIT)
-            rows = Navigator(pva, NavigatorConfig(), d.kind).process_arrays(d.t, d.gyro,
-                                                                          d.accel)
+            rows = Navigator(pva, NavigatorConfig(altitude="fixed"), d.kind).process_arrays(
+                d.t, d.gyro, d.accel)
             write_solution(trajectory_with_initial(pva, d.t[0], rows), ref)
         else:
             table = nv.load_navigate_config(None)[1]
