@@ -74,3 +74,47 @@ def test_lever_arm_states_do_not_make_the_heading_observable_at_rest():
                             sigma_lever_arm=1.0)
     res = integrate((t, g, a), gnss, dict(prof.pva(t[0])), cfg)
     assert math.degrees(res.sigma["att_d"].iloc[-1]) > 5.0
+
+
+@pytest.mark.parametrize("with_vel", [False, True])
+def test_gnss_fix_storage_is_compact_and_covariances_are_the_frame_sigmas(with_vel):
+    """Per fix the aid keeps ``[lat, lon, alt]`` (+ the velocity when used) and the three
+    σ² of each covariance, not 3x3 matrices (a day at 10 Hz: 864000 fixes); the matrix of
+    an epoch is ``diag(σ²)`` of the frame's own σ columns, no velocity one without a
+    velocity."""
+    import pandas as pd
+
+    rng = np.random.default_rng(7)
+    k = 50
+    cols = {"t": np.arange(k, dtype=float), "lat": 45.0 + rng.normal(0, 1e-5, k),
+            "lon": 7.0 + rng.normal(0, 1e-5, k), "alt": 100.0 + rng.normal(0, 1, k),
+            "sigma_n": rng.uniform(0.5, 2, k), "sigma_e": rng.uniform(0.5, 2, k),
+            "sigma_d": rng.uniform(1, 3, k)}
+    if with_vel:
+        cols.update({"VN": rng.normal(0, 1, k), "VE": rng.normal(0, 1, k),
+                     "VD": rng.normal(0, 0.1, k), "sigma_vn": rng.uniform(0.05, 0.2, k),
+                     "sigma_ve": rng.uniform(0.05, 0.2, k), "sigma_vd": rng.uniform(0.1, 0.3, k)})
+    aid = GnssAid(pd.DataFrame(cols), 0.0, float(k))
+    assert aid.has_vel is with_vel
+    n_cols = 1 + ((6 + 3 + 3) if with_vel else (3 + 3))     # t, values, σ² per fix
+    per_fix = sum(v.nbytes for v in vars(aid).values() if isinstance(v, np.ndarray)
+                  and v.dtype == float) / k
+    assert per_fix == 8 * n_cols
+    assert not hasattr(aid, "R") and not hasattr(aid, "Rv")
+    for row in (0, 17, k - 1):
+        r_r = aid.noise_position(row)
+        assert r_r.shape == (3, 3)
+        expect = np.zeros((3, 3))
+        for a, c in enumerate(("sigma_n", "sigma_e", "sigma_d")):
+            expect[a, a] = cols[c][row] * cols[c][row]
+        assert np.array_equal(r_r, expect)
+        np.testing.assert_array_equal(aid.meas[row, :3],
+                                      [math.radians(cols["lat"][row]),
+                                       math.radians(cols["lon"][row]), cols["alt"][row]])
+        if with_vel:
+            expect_v = np.diag([cols[c][row] ** 2 for c in ("sigma_vn", "sigma_ve", "sigma_vd")])
+            assert np.array_equal(aid.noise_velocity(row), expect_v)
+            np.testing.assert_array_equal(aid.meas[row, 3:],
+                                          [cols[c][row] for c in ("VN", "VE", "VD")])
+    if not with_vel:
+        assert aid.var_v is None and aid.meas.shape == (k, 3)

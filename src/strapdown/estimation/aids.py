@@ -152,18 +152,27 @@ class GnssAid:
         self.frame_rows = np.flatnonzero(keep)
         g = {c: v[keep] for c, v in g.items()}
         self.t = g["t"]
-        k = len(self.t)
-        zeros = [np.zeros(k)] * 3
+        # compact per-fix storage (a day at 10 Hz: 864000 fixes): ``meas`` (k, 3)
+        # ``[lat, lon, alt]`` (rad, rad, m), (k, 6) with ``VN, VE, VD`` when the velocity
+        # is used (:func:`_gnss_meas_nb` reads ``gnss[3:6]`` only then); the σ² of the
+        # diagonal noise covariances (k, 3) -- the matrices are built at the epoch
+        # (:meth:`noise_position`, :meth:`noise_velocity`)
         self.meas = np.ascontiguousarray(np.column_stack(
             [np.radians(g["lat"]), np.radians(g["lon"]), g["alt"]]
-            + ([g["VN"], g["VE"], g["VD"]] if self.has_vel else zeros)))
-        self.R = np.zeros((k, 3, 3))
-        self.Rv = np.zeros((k, 3, 3))
-        for a, (c, cv) in enumerate(zip(("sigma_n", "sigma_e", "sigma_d"),
-                                        ("sigma_vn", "sigma_ve", "sigma_vd"))):
-            self.R[:, a, a] = g[c] ** 2
-            if self.has_vel:
-                self.Rv[:, a, a] = g[cv] ** 2
+            + ([g["VN"], g["VE"], g["VD"]] if self.has_vel else [])))
+        #: σ² of the north, east, down position [m²], (k, 3)
+        self.var_r = np.column_stack([g[c] ** 2 for c in ("sigma_n", "sigma_e", "sigma_d")])
+        #: σ² of the velocity [m²/s²], (k, 3); None without a velocity
+        self.var_v = (np.column_stack([g[c] ** 2 for c in ("sigma_vn", "sigma_ve", "sigma_vd")])
+                      if self.has_vel else None)
+
+    def noise_position(self, row: int) -> np.ndarray:
+        """Position noise covariance ``R_r = diag(σ_N², σ_E², σ_D²)`` [m²] of fix ``row``."""
+        return np.diag(self.var_r[row])
+
+    def noise_velocity(self, row: int) -> np.ndarray:
+        """Velocity noise covariance ``R_v = diag(σ_VN², σ_VE², σ_VD²)`` [m²/s²] of fix ``row``."""
+        return np.diag(self.var_v[row])
 
     def lever_latency(self, ctx) -> tuple[np.ndarray, float]:
         """Lever arm and latency used: the configured ones minus their estimated errors
@@ -202,9 +211,9 @@ class GnssAid:
             _gnss_optional_columns(model, s, lev_j, ctx.w_last, H, Hv,
                                    a_n if model.latency else None)
         fr = int(self.frame_rows[row])
-        out = [Measurement("gnss_pos", fr, z, H, self.R[row], _POS)]
+        out = [Measurement("gnss_pos", fr, z, H, self.noise_position(row), _POS)]
         if self.has_vel:
-            out.append(Measurement("gnss_vel", fr, zv, Hv, self.Rv[row], _VEL,
+            out.append(Measurement("gnss_vel", fr, zv, Hv, self.noise_velocity(row), _VEL,
                                    self.meas[row, 3:6].copy()))
         return out
 

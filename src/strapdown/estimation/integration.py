@@ -528,6 +528,7 @@ def integrate_stream(chunks: Any, gnss: pd.DataFrame | None, pva0: Any,
                        engine=cfg.engine)
     run = IntegrationRun(cfg, t, gyro, accel, pva0, filt, smf_scale, gnss=gnss, baro=baro,
                          odometer=odometer, zupt=zupt, dt_imu=dt_imu, t_end=t_end, sink=sink)
+    del gnss            # the run has its arrays: a frame the caller dropped is freed now
     run.progress = progress
     if n_total is not None:
         run.n_total = int(n_total)
@@ -593,7 +594,7 @@ def _result(run: IntegrationRun, cfg: IntegrationConfig, caught: list, tic: floa
             ) -> IntegrationResult:
     """The frames of an :class:`IntegrationResult` from a finished run (of a run
     drained by :func:`take_epochs`: the rows not taken, the health of all)."""
-    model, n, filt = run.model, run.n, run.filt
+    model, n = run.model, run.n
     names = state_names(model)
     if run.digest is not None:
         return _result_drained(run, cfg, caught, tic, names)

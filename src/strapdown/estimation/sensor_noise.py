@@ -40,7 +40,7 @@ i.e. the linear programme
 
     minimize  Σ_{T_j ∈ [T_a, T_b]} A_f(T_j) / A_s(T_j)   subject to (2)   (3)
 
-on log-spaced grids (20 points per decade; :func:`scipy.optimize.linprog`).
+on log-spaced grids (20 points per decade; solved exactly by :func:`_solve_cover_lp`).
 Because (1) is linear in ``N_f²`` and ``K_f²``, (3) is a 2-variable LP;
 its solution always contains the sensor's white noise (``N_f >= N`` by (2)
 as ``T → dt``).
@@ -400,8 +400,6 @@ def cover_allan(avar, dt: float, band: tuple[float, float] = BAND,
     (white, random_walk)
         ``N_f`` [unit·√s] and ``K_f`` [unit/√s].
     """
-    from scipy.optimize import linprog
-
     lo = float(dt)
     if not (math.isfinite(lo) and lo > 0):
         raise ValueError(f"dt must be finite and > 0, got {dt!r}")
@@ -425,13 +423,11 @@ def cover_allan(avar, dt: float, band: tuple[float, float] = BAND,
     # it keeps the coefficients within the solver's range (HiGHS "model error" otherwise,
     # e.g. the grade_esg preset: flicker of 1e-5 deg/h next to its white noise)
     pos &= (a_c * T_c > 1e-12 * s1) | (3.0 * a_c / T_c > 1e-12 * s2)
-    # -(s1/T y1 + s2 T/3 y2) / a <= -1 where a > 0
-    A = -np.column_stack([s1 / T_c[pos] / a_c[pos], s2 * T_c[pos] / 3.0 / a_c[pos]])
-    b = -np.ones(int(pos.sum()))
-    res = linprog(c, A_ub=A, b_ub=b, bounds=[(0, None), (0, None)], method="highs")
-    if res.status == 0:
-        y1, y2 = (float(v) for v in res.x)
-        x1, x2 = y1 * s1, y2 * s2
+    # (s1/T y1 + s2 T/3 y2) / a >= 1 where a > 0
+    y = _solve_cover_lp(c, np.column_stack([s1 / T_c[pos] / a_c[pos],
+                                            s2 * T_c[pos] / 3.0 / a_c[pos]]))
+    if y is not None:
+        x1, x2 = y[0] * s1, y[1] * s2
     else:
         # coefficients beyond the solver's range (quantization ~1e-6 next to a 1e-17
         # flicker floor, e.g. grade_ring_laser): the split cover -- white noise covering
@@ -446,6 +442,71 @@ def cover_allan(avar, dt: float, band: tuple[float, float] = BAND,
     scale = max(1.0, 1.0 / ratio) * (1.0 + _MARGIN)   # margin for between the grid points
     x1, x2 = x1 * scale, x2 * scale
     return math.sqrt(x1), math.sqrt(x2)
+
+
+#: largest constraint coefficient of the LP of :func:`cover_allan` that is solved (the
+#: limit of the HiGHS solver the cover was first computed with, ``large_matrix_value``)
+_LP_MAX_COEF = 1e15
+
+
+def _solve_cover_lp(c: np.ndarray, a: np.ndarray) -> tuple[float, float] | None:
+    """Exact minimum of the two-variable linear programme of :func:`cover_allan`.
+
+    ``minimize c1 y1 + c2 y2  subject to  a_i1 y1 + a_i2 y2 >= 1,  y >= 0``
+    with ``c > 0`` and ``a_i1, a_i2 > 0``. The feasible region is convex and
+    unbounded up and right; its lower boundary ``y2 = max(0, max_i (1 - a_i1 y1) / a_i2)``
+    is a convex, piecewise-linear, decreasing function of ``y1`` and the optimum of
+    a bounded LP is one of its vertices (Chvátal 1983, *Linear Programming*, ch. 3;
+    Megiddo 1983 for the two-variable case). The walk starts at the vertex on the
+    ``y2`` axis, ``(0, max_i 1/a_i2)``, and follows the boundary to the right while
+    the objective decreases along the current edge, ``c1 - c2 a_j1/a_j2 < 0``; the
+    next vertex is the first crossing of a flatter constraint line,
+    ``y1 = (a_i2 - a_j2) / (a_j1 a_i2 - a_i1 a_j2)``, or the ``y1`` axis at
+    ``1 / a_j1``. Each edge is flatter than the last: at most ``m + 1`` steps,
+    ``O(m)`` each (``m`` constraints, ~150).
+
+    Parameters
+    ----------
+    c
+        Objective coefficients (2,), both > 0.
+    a
+        Constraint rows (m, 2), all > 0.
+
+    Returns
+    -------
+    (y1, y2) or None
+        The minimizer; None (not solved, the caller falls back) when a coefficient
+        is beyond :data:`_LP_MAX_COEF` or not finite and > 0.
+    """
+    c = np.asarray(c, dtype=float)
+    a = np.asarray(a, dtype=float)
+    if a.size == 0:
+        return 0.0, 0.0
+    if not (np.all(np.isfinite(a)) and np.all(a > 0) and np.all(c > 0)
+            and float(np.max(a)) <= _LP_MAX_COEF):
+        return None
+    a1, a2 = a[:, 0], a[:, 1]
+    slope = a1 / a2                        # the boundary line i falls by slope_i per unit y1
+    # start: the highest line at y1 = 0 (smallest a_i2), the flattest of those
+    top = np.flatnonzero(a2 == np.min(a2))
+    j = int(top[np.argmin(slope[top])])
+    y1, y2 = 0.0, 1.0 / float(a2[j])
+    while c[0] - c[1] * slope[j] < 0.0:    # the objective falls along edge j
+        flat = np.flatnonzero(slope < slope[j])
+        u_axis = 1.0 / float(a1[j])
+        if flat.size:
+            det = a1[j] * a2[flat] - a1[flat] * a2[j]
+            u = (a2[flat] - a2[j]) / det
+            u_min = float(np.min(u))
+        if not flat.size or u_axis <= u_min:
+            return u_axis, 0.0             # on the y1 axis: the objective rises beyond
+        nxt = flat[u == u_min]
+        i = int(nxt[np.argmin(slope[nxt])])
+        det_i = float(a1[j] * a2[i] - a1[i] * a2[j])
+        y1 = max(float(a2[i] - a2[j]) / det_i, 0.0)    # >= 0 but for rounding
+        y2 = max(float(a1[j] - a1[i]) / det_i, 0.0)
+        j = i
+    return y1, y2
 
 
 def _split_cover(T_c: np.ndarray, a_c: np.ndarray, T_o: np.ndarray, ref: np.ndarray
