@@ -1392,17 +1392,17 @@ class _SidecarSpool:
 
 
 def _run_navigate_aided_memory(imu_path: str | Path, init: str | None, gnss_path: str | Path,
-                       out: str | Path, navigator: Mapping[str, Any],
-                       integration: Mapping[str, Any], overrides: Mapping[str, Any],
-                       imu_axes: str = "FRD", truth: str | Path | None = None,
-                       source: str | None = None, odometer_path: str | Path | None = None,
-                       calibration: str | Path | None = None,
-                       time_offset: str | float | None = None,
-                       imu_options: ImuOptions | None = None,
-                       baro_path: str | Path | None = None,
-                       report: str | Path | None = None,
-                       gnss_format: str | None = None, gnss_date: str | None = None,
-                       progress=None) -> dict[str, Any]:
+                               out: str | Path, navigator: Mapping[str, Any],
+                               integration: Mapping[str, Any], overrides: Mapping[str, Any],
+                               imu_axes: str = "FRD", truth: str | Path | None = None,
+                               source: str | None = None, odometer_path: str | Path | None = None,
+                               calibration: str | Path | None = None,
+                               time_offset: str | float | None = None,
+                               imu_options: ImuOptions | None = None,
+                               baro_path: str | Path | None = None,
+                               report: str | Path | None = None,
+                               gnss_format: str | None = None, gnss_date: str | None = None,
+                               progress=None) -> dict[str, Any]:
     """:func:`run_navigate_aided` with the whole IMU record in memory (smoothing, open
     loop, ZUPT detection).
 
