@@ -723,7 +723,7 @@ def allan(
         check_output_path(emit_config, "--emit-config", suffixes=(".toml",),
                           inputs=[file, plot], what="TOML file")
         check_axes(imu_axes)
-        check_number(rate, "--rate", "a sample rate", low=0, low_open=True, unit="Hz")
+        check_number(rate, "--rate", "a sample rate", low=1e-3, high=1e6, unit="Hz")
         with JobProgress("Allan variance"):
             result = allan_from_file(file, rate=rate, plot=plot, imu_axes=imu_axes)
         if emit_config is not None:
@@ -991,8 +991,8 @@ def study_integration(
         step_list = parse_floats(steps, "--steps", positive=True, example="0.001,0.005,0.01")
         check_number(duration, "--duration", "a run length", low=0, low_open=True, unit="s")
         for h in step_list:
-            check_number(h, "--steps", "attitude update intervals", low=0, high=duration,
-                          low_open=True, unit="s (the --duration)")
+            check_number(h, "--steps", "attitude update intervals", low=duration / 1e7,
+                          high=duration, unit="s (the --duration; at most 1e+07 updates)")
         check_choice(motion, "--motion", ("oscillation", "coning"))
         check_choice(kind, "--kind", ("increments", "rates", "analytic"))
         from .mechanization.integrators import get_method

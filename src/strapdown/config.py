@@ -299,7 +299,10 @@ def _quick_quantity(value: Any, target_unit: str, bare_unit: str | None = None
         result = float(m.group(1)) * table[m.group(2)]
         return result if math.isfinite(result) else None
     if isinstance(value, (int, float)) and not isinstance(value, bool) and bare:
-        number = float(value)
+        try:
+            number = float(value)
+        except OverflowError:            # an integer beyond float: the slow path reports it
+            return None
         return number if math.isfinite(number) else None
     return None
 
@@ -358,7 +361,10 @@ def parse_quantity(value: Any, target_unit: str, key: str | None = None,
     if isinstance(value, str) and _number(value) is not None:
         value = _number(value)
     if isinstance(value, (int, float)):
-        number = float(value)
+        try:
+            number = float(value)
+        except OverflowError:            # a TOML integer of hundreds of digits
+            number = math.inf
         if not math.isfinite(number):
             raise fail(f"value {value!r} is not finite")
         if bare_unit is not None:
@@ -763,6 +769,9 @@ def _parse_toml(text: str, name: str) -> dict[str, Any]:
             row = int(m.group(1))
             msg = f"{msg[: m.start()]} (at character {m.group(2)})"
         raise ConfigError(f"invalid TOML: {msg}", file=name, row=row) from None
+    except RecursionError:
+        raise ConfigError("invalid TOML: arrays or inline tables nested too deeply",
+                          file=name) from None
 
 
 def read_toml(path: str | os.PathLike) -> tuple[dict[str, Any], str]:

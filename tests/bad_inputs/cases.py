@@ -1175,8 +1175,121 @@ def out_cases() -> list[Case]:
     return cases
 
 
+def _symlink_loop(folder: Path) -> None:
+    """``loop.csv`` -> ``loop2`` -> ``loop.csv``: a symbolic-link loop as the input."""
+    os.symlink(folder / "loop2", folder / "loop.csv")
+    os.symlink(folder / "loop.csv", folder / "loop2")
+    return None
+
+
+def _psins_count(text: str, line: int, field: int, value: str) -> str:
+    """A PSINS log with field ``field`` of line ``line`` (1-based) set to ``value``."""
+    lines = text.splitlines()
+    parts = lines[line - 1].split()
+    parts[field] = value
+    lines[line - 1] = " ".join(parts)
+    return "\n".join(lines) + "\n"
+
+
+def _pos_field(text: str, k: int, field: int, value: str) -> str:
+    """Field ``field`` (0-based, date first) of data line ``k`` of a .pos set to ``value``."""
+    lines, data = _pos_data_lines(text)
+    f = lines[data[k]].split()
+    f[field] = value
+    lines[data[k]] = "  ".join(f)
+    return "\n".join(lines) + "\n"
+
+
+#: a TOML value nested 3000 arrays deep (Python's tomllib recurses per level)
+DEEP_TOML = "deep = " + "[" * 3000 + "]" * 3000 + "\n"
+
+
+def fuzz_found_cases() -> list[Case]:
+    """Defects found by the mutation fuzzer of the command line (seeded, ``/tmp/h12``)."""
+    nav = ["navigate", "--imu", "{d}/imu.csv", "--init", INIT, "--out", "{d}/out.csv"]
+    imu = {"imu.csv": lambda b: b.imu_inc}
+    return [
+        # a symbolic-link loop as an input: RuntimeError of Path.resolve escaped
+        Case("fuzz/convert/symlink_loop", ["convert", "{d}/loop.csv", "{d}/out.parquet"], {},
+             ["loop.csv"], setup=_symlink_loop),
+        Case("fuzz/navigate/baro_symlink_loop",
+             nav + ["--gnss", "{d}/gnss.csv", "--baro", "{d}/loop.csv"],
+             {**imu, "gnss.csv": lambda b: b.gnss}, ["loop.csv"], setup=_symlink_loop),
+        # the scenario a symbolic-link loop: the raw '[Errno 40] ...' instead of 'FILE: ...'
+        Case("fuzz/budget/scenario_symlink_loop", ["budget", "{d}/loop.csv"], {},
+             ["error: {d}/loop.csv: "], setup=_symlink_loop),
+        # TOML nested too deeply: RecursionError of tomllib escaped
+        Case("fuzz/navigate/config_deep_nesting", nav + ["--config", "{d}/nav.toml"],
+             {**imu, "nav.toml": lambda b: b.nav_toml + DEEP_TOML}, ["nav.toml"]),
+        Case("fuzz/simulate/scenario_deep_nesting", ["simulate", "{d}/sc.toml", "--out",
+                                                     "{d}/sim"],
+             {"sc.toml": lambda b: b.scenario + DEEP_TOML}, ["sc.toml"]),
+        Case("fuzz/budget/scenario_deep_nesting", ["budget", "{d}/sc.toml"],
+             {"sc.toml": lambda b: b.scenario + DEEP_TOML}, ["sc.toml"]),
+        # a PSINS count of 1e308 (an integer): align skipped the plausibility check and
+        # failed inside scipy's rotation ("Non-positive determinant"), no file named
+        Case("fuzz/align/psins_count_1e308", ["align", "--imu", "{d}/log.imu", "--lat",
+                                              "50.45"],
+             {"log.imu": lambda b: _psins_count(b.imu_psins, 12, 4, "1e308")},
+             ["log.imu", "'dv_"]),
+        # update intervals so short that the arrays cannot be allocated
+        Case("fuzz/study-integration/steps_1e-300", ["study", "integration", "--steps",
+                                                     "1e-300", "--duration", "2"], {},
+             ["--steps"]),
+        Case("fuzz/study-methods/steps_1e-300", ["study", "methods", "--steps", "1e-300",
+                                                 "--duration", "1", "--time-updates", "0"], {},
+             ["--steps"]),
+        Case("fuzz/study-methods/time_updates_huge", ["study", "methods", "--steps", "0.1",
+                                                      "--duration", "1", "--time-updates",
+                                                      "99999999999"], {}, ["--time-updates"]),
+        # 1e11 Monte Carlo runs per point: ran (for ever) instead of refusing
+        Case("fuzz/study-quantization/runs_huge", ["study", "quantization", "--lsbs", "1",
+                                                   "--cycles", "10", "--periods", "2", "--runs",
+                                                   "99999999999", "--workers", "1"], {},
+             ["--runs"]),
+        # one coning period per point: failed in the sweep, no option named
+        Case("fuzz/study-bandwidth/one_period", ["study", "bandwidth", "--amplitudes", "1",
+                                                 "--freqs", "1", "--rate", "400", "--periods",
+                                                 "1", "--min-duration", "0.5", "--workers",
+                                                 "1"], {}, ["--periods"]),
+        # an integer of 400 digits in a CSV cell: OverflowError of pandas escaped
+        Case("fuzz/navigate/gnss_400_digit_time", nav + ["--gnss", "{d}/gnss.csv"],
+             {**imu, "gnss.csv": lambda b: C.set_cell(b.gnss, 4, "t", "1" * 400)},
+             ["gnss.csv", "line 4", "'t'"]),
+        # segments JSON nested too deeply: RecursionError of json escaped
+        Case("fuzz/calibrate-session/segments_deep_nesting",
+             ["calibrate", "session", "--imu", "{d}/imu.csv", "--segments", "{d}/seg.json",
+              "--out", "{d}/cal.toml"],
+             {"imu.csv": lambda b: b.cal_imu, "seg.json": "[" * 5000 + "]" * 5000},
+             ["seg.json"]),
+        # a start altitude of 1e308 m: failed in the IMU synthesis, no file or key named
+        Case("fuzz/simulate/start_alt_1e308", ["simulate", "{d}/sc.toml", "--out", "{d}/sim"],
+             {"sc.toml": lambda b: b.scenario.replace('alt = "180 m"', 'alt = "1e308 m"')},
+             ["sc.toml", "trajectory.start.alt"]),
+        # a sample rate of 1e308 Hz: taus of 1e-308 s overflowed in the fit, no option named
+        Case("fuzz/allan/rate_1e308", ["allan", "{d}/imu.csv", "--rate", "1e308"],
+             {"imu.csv": lambda b: b.static_inc}, ["--rate"]),
+        Case("fuzz/allan/rate_1e-300", ["allan", "{d}/imu.csv", "--rate", "1e-300"],
+             {"imu.csv": lambda b: b.static_inc}, ["--rate"]),
+        # a TOML integer of 400 digits as a quantity: OverflowError of float() escaped
+        Case("fuzz/budget/integer_400_digits", ["budget", "{d}/sc.toml"],
+             {"sc.toml": lambda b: b.scenario.replace('sigma_horizontal = "2 m"',
+                                                      "sigma_horizontal = " + "1" * 400)},
+             ["sc.toml", "gnss.sigma_horizontal"]),
+        # sdu = 0 in a .pos: refused later by the filter as file 'gnss', frame row 2
+        Case("fuzz/navigate/pos_zero_sdu", nav + ["--gnss", "{d}/gnss.pos"],
+             {**imu, "gnss.pos": lambda b: _pos_field(b.gnss_pos, 2, 9, "0.0000")},
+             ["gnss.pos", "line 10", "'sigma_d'"]),
+        # a record with one static pose: the message did not name the file
+        Case("fuzz/calibrate-multi/one_pose", ["calibrate", "multi-position", "--imu",
+                                               "{d}/imu.csv", "--out", "{d}/cal.toml"],
+             {"imu.csv": lambda b: b.static_rates}, ["imu.csv", "poses"]),
+    ]
+
+
 def all_cases() -> list[Case]:
-    cases = imu_cases() + aid_cases() + option_cases() + toml_cases() + out_cases()
+    cases = (imu_cases() + aid_cases() + option_cases() + toml_cases() + out_cases()
+             + fuzz_found_cases())
     ids = [c.id for c in cases]
     dup = {i for i in ids if ids.count(i) > 1}
     assert not dup, f"duplicate case ids: {sorted(dup)[:5]}"

@@ -223,6 +223,10 @@ def read_segments(path: str | os.PathLike) -> list[Segment]:
     except json.JSONDecodeError as exc:
         raise InputError(f"not valid JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})",
                          file=src) from None
+    except RecursionError:
+        raise InputError("not valid JSON: arrays or objects nested too deeply; expected "
+                         "segments {\"x_p\": {\"start\": .., \"end\": ..}, ...}",
+                         file=src) from None
     segs: list[Segment] = []
     if isinstance(doc, dict):
         for name, entry in doc.items():

@@ -534,8 +534,11 @@ class CsvTable:
                 values = np.ascontiguousarray(s.to_numpy(dtype=np.float64))
                 bad = ~np.isfinite(values) if finite else None
             else:
-                values = np.ascontiguousarray(pd.to_numeric(s, errors="coerce").to_numpy(
-                    dtype=np.float64, na_value=np.nan))
+                try:
+                    values = np.ascontiguousarray(pd.to_numeric(s, errors="coerce").to_numpy(
+                        dtype=np.float64, na_value=np.nan))
+                except OverflowError:        # an integer of hundreds of digits: inf
+                    values = np.array([_float_or_nan(x) for x in s.to_numpy()])
                 bad = ~np.isfinite(values) if finite else np.isnan(values)
                 if not finite:   # only the cells that failed to parse (not NA tokens)
                     bad &= np.array([not _is_na_text(x) for x in s.to_numpy()], dtype=bool)
@@ -642,6 +645,16 @@ def _is_number(text: str) -> bool:
     except ValueError:
         return False
     return True
+
+
+def _float_or_nan(x: object) -> float:
+    """``float(x)`` (``inf`` for a decimal too large), ``nan`` where it is not a number."""
+    try:
+        return float(x)
+    except OverflowError:                # a Python int of hundreds of digits
+        return -math.inf if x < 0 else math.inf
+    except (TypeError, ValueError):
+        return math.nan
 
 
 def _is_na_text(x: object) -> bool:

@@ -395,7 +395,10 @@ def _same(a: Path, b: Path) -> bool:
             return os.path.samefile(a, b)
     except OSError:
         pass
-    return a.resolve() == b.resolve()
+    try:
+        return a.resolve() == b.resolve()
+    except (OSError, RuntimeError):      # a symbolic-link loop: the reader reports it
+        return os.path.abspath(a) == os.path.abspath(b)
 
 
 def check_output_not_input(out: str | os.PathLike | None,

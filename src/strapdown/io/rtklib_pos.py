@@ -611,6 +611,11 @@ def read_rtklib_pos(path: str | os.PathLike, *, time_origin: str = "unix",
     if not mask.any():
         raise InputError(f"no epoch left after the quality selection {quality_attr} (file has "
                          f"Q: {n_by_q})", file=name, column="Q")
+    for c in ("sigma_n", "sigma_e", "sigma_d"):      # the filter weights a fix by 1/σ²
+        if c in values and np.any(mask & ~(values[c] > 0)):
+            r = int(np.argmax(mask & ~(values[c] > 0)))
+            raise InputError(f"position sigma {float(values[c][r])!r} m; expected a number "
+                             "> 0", file=name, row=int(lines[r]), column=c)
     t, week = gps_time_from_unix(whole[mask], time_origin, frac[mask])
     order = ["lat", "lon", "alt", "sigma_n", "sigma_e", "sigma_d", "VN", "VE", "VD",
              "sigma_vn", "sigma_ve", "sigma_vd", "Q", "ns"]

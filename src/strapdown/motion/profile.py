@@ -1374,6 +1374,10 @@ class Profile(AnalyticMotion):
             _fail("start.speed", f"speed must be >= 0, got {start.speed:g} m/s")
         if start.alt < ground - 1e-9:
             _fail("start.alt", f"altitude {start.alt:g} m is below ground_altitude {ground:g} m")
+        from ..io.plausibility import ALT_RANGE
+        if start.alt > ALT_RANGE[1]:     # the normal gravity and the Earth model end there
+            _fail("start.alt", f"altitude {start.alt:g} m above {ALT_RANGE[1]:g} m; expected a "
+                               "height near the Earth's surface")
         if isinstance(segments, (str, bytes, Mapping)) or not isinstance(segments, Sequence):
             _fail("segments", "expected a list of segments")
         if not segments:

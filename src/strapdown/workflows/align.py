@@ -116,7 +116,10 @@ def load_align_imu(path: str | Path, imu_axes: str | None = None):
     if not p.is_file():
         raise InputError("file not found", file=str(p))
     if _is_psins(p):
-        return read_psins_imu(p, imu_axes or "RFU")
+        from ..io.plausibility import check_imu
+        imu, header = read_psins_imu(p, imu_axes or "RFU")
+        check_imu(imu, str(p))           # the unit and kind rules of load_imu
+        return imu, header
     return load_imu(p, ImuOptions(axes=imu_axes)), None
 
 

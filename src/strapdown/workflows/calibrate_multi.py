@@ -36,7 +36,7 @@ from ..calibration.model import ImuCalibration, save_calibration
 from ..calibration.multi_position import calibrate_accel_norm, calibrate_gyro_between_poses
 from ..calibration.session import read_calibration_input
 from ..calibration.static_detect import detect_static_intervals
-from ..errors import OptionError
+from ..errors import InputError, OptionError
 
 __all__ = ["STANDARD_GRAVITY_SITE", "run_multi_position"]
 
@@ -125,7 +125,13 @@ def run_multi_position(imu_path: str | Path, out: str | Path | None = None, *,
     # few degrees of freedom would make the reported sigma ~13 % optimistic
     f_sigma = np.array([np.std(np.linalg.norm(f[i0:i1], axis=1)) / np.sqrt(i1 - i0)
                         for _, _, i0, i1 in det.intervals])
-    acc = calibrate_accel_norm(f_means, g, sigma=f_sigma, model=model)
+    try:
+        acc = calibrate_accel_norm(f_means, g, sigma=f_sigma, model=model)
+    except InputError as exc:            # too few or coplanar poses: a property of the file
+        if exc.file is not None:
+            raise
+        raise InputError(f"{exc.message} (static poses found in the record)",
+                         file=str(imu_path)) from None
     cal = ImuCalibration(accel=acc.calibration)
     summary: dict[str, Any] = {
         "command": "calibrate multi-position", "imu": str(imu_path),

@@ -448,7 +448,7 @@ def load_navigate_config(path: str | Path | None, *, integration: bool = True
         try:
             with open(path, "rb") as fh:
                 raw = tomllib.load(fh)
-        except (OSError, ValueError):
+        except (OSError, ValueError, RecursionError):
             # unreadable, not UTF-8 or not TOML (TOMLDecodeError and UnicodeDecodeError
             # are ValueErrors): load_config below reports it with file and line
             raw = {}

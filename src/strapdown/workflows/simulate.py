@@ -190,8 +190,14 @@ def read_scenario_doc(path: str | Path) -> dict[str, Any]:
             return tomllib.load(fh)
     except FileNotFoundError:
         raise InputError("scenario file not found", file=path) from None
+    except OSError as exc:               # a folder, no permission, a symbolic-link loop
+        raise InputError(f"cannot read the scenario file: {exc.strerror or exc}",
+                         file=path) from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"invalid TOML: {exc}", file=path) from None
+    except RecursionError:
+        raise InputError("invalid TOML: arrays or inline tables nested too deeply",
+                         file=path) from None
     except UnicodeDecodeError:
         from ..io.detect import describe_binary, sniff
         raise InputError(f"{describe_binary(sniff(path))} or not UTF-8 text; expected a "
@@ -223,6 +229,27 @@ def _write(df: pd.DataFrame, path: Path, fmt: str, writer) -> Path:
 
 def run_simulate(scenario: Scenario, out: str | Path, progress=None) -> dict[str, Any]:
     """Simulate the scenario and write its files to ``out``; return the record.
+
+    On a failure no partial output stays: the files this run added to ``out`` are
+    removed, and ``out`` itself when this run created it (:func:`_run_simulate`).
+    """
+    out = Path(out)
+    existed = out.is_dir()
+    before = set(out.iterdir()) if existed else set()
+    try:
+        return _run_simulate(scenario, out, progress)
+    except BaseException:
+        if out.is_dir():
+            for p in set(out.iterdir()) - before:
+                if p.is_file() or p.is_symlink():
+                    p.unlink(missing_ok=True)
+            if not existed and not any(out.iterdir()):
+                out.rmdir()
+        raise
+
+
+def _run_simulate(scenario: Scenario, out: Path, progress=None) -> dict[str, Any]:
+    """The body of :func:`run_simulate`: simulate and write the files to ``out``.
 
     ``progress``: optional :class:`strapdown.progress.JobProgress` (a bar over the
     stages: truth, ideal IMU, its files, sensor errors, aiding)."""

@@ -173,6 +173,8 @@ def _floats(text: str, name: str, positive: bool = False) -> list[float]:
 
 #: Most gyro samples one point of a study may simulate (about 0.7 GB of float64 arrays).
 MAX_POINT_SAMPLES = 10_000_000
+#: Most Monte Carlo runs per point of the quantization study (each is one simulation).
+MAX_RUNS = 10_000
 
 
 def _check_sweep(amplitudes: Sequence[float], freqs: Sequence[float], rate: float,
@@ -181,12 +183,18 @@ def _check_sweep(amplitudes: Sequence[float], freqs: Sequence[float], rate: floa
     frequencies below the Nyquist frequency ``rate / 2``, and each point (``max(periods /
     f, min_duration)`` seconds at ``rate``) within :data:`MAX_POINT_SAMPLES` samples."""
     from ..cli_checks import check_number as _check_number
+    from ..errors import OptionError
     for a in amplitudes:
         _check_number(a, "--amplitudes", "cone half-angles", low=0, high=5400, low_open=True,
                       high_open=True, unit="arcmin")
     for f in freqs:
         _check_number(f, "--freqs", "coning frequencies", low=0, high=rate / 2, low_open=True,
                       high_open=True, unit=f"Hz (below half the --rate {rate:g} Hz)")
+    fewest = max(periods, math.floor(min_duration * min(freqs) + 1e-9))
+    if fewest < 2:                       # the drift is a slope over whole coning periods
+        raise OptionError(f"expected an integer >= 2, or a --min-duration of at least two "
+                          f"periods of the lowest --freqs {min(freqs):g} Hz; got {periods}",
+                          "--periods")
     longest = max(periods / min(freqs), min_duration)
     _check_number(rate, "--rate", "a gyro rate", low=0, low_open=True,
                   high=MAX_POINT_SAMPLES / longest,
@@ -319,6 +327,8 @@ def register(study_app: Any) -> None:
                                 ("--samples", samples)):
                 if value < 1:
                     raise OptionError(f"expected an integer >= 1; got {value}", name)
+            if runs > MAX_RUNS:              # each run is a whole simulation per point
+                raise OptionError(f"expected an integer in 1..{MAX_RUNS}; got {runs}", "--runs")
             if workers is not None and workers < 1:
                 raise OptionError(f"expected an integer >= 1; got {workers}", "--workers")
             out_path, plot_path = check_output(out, "--out"), check_output(plot, "--plot")

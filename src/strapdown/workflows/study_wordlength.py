@@ -251,12 +251,12 @@ def register(study_app) -> None:
             check_number(duration, "--duration", positive=True)
             check_number(ref_step, "--ref-step", positive=True)
             for option, h in [("--steps", h) for h in st] + [("--ref-step", ref_step)]:
-                _check_number(h, option, "update intervals", low=0, high=duration,
-                                  low_open=True, unit="s (the --duration)")
+                _check_number(h, option, "update intervals", low=duration / 1e7, high=duration,
+                              unit="s (the --duration; at most 1e+07 updates)")
             _check_choice(motion, "--motion", ("oscillation", "coning"))
             _check_choice(kind, "--kind", ("analytic", "rates", "increments"))
-            if time_updates < 0:
-                raise OptionError(f"expected an integer >= 0; got {time_updates}",
+            if not 0 <= time_updates <= 10_000_000:
+                raise OptionError(f"expected an integer in 0..10000000; got {time_updates}",
                                   "--time-updates")
             out_path, plot_path = check_output(out, "--out"), check_output(plot, "--plot")
             result, fig = run_methods_study(st, motion, duration, kind, ref_step,
