@@ -611,11 +611,23 @@ def read_rtklib_pos(path: str | os.PathLike, *, time_origin: str = "unix",
     if not mask.any():
         raise InputError(f"no epoch left after the quality selection {quality_attr} (file has "
                          f"Q: {n_by_q})", file=name, column="Q")
-    for c in ("sigma_n", "sigma_e", "sigma_d"):      # the filter weights a fix by 1/σ²
-        if c in values and np.any(mask & ~(values[c] > 0)):
-            r = int(np.argmax(mask & ~(values[c] > 0)))
-            raise InputError(f"position sigma {float(values[c][r])!r} m; expected a number "
-                             "> 0", file=name, row=int(lines[r]), column=c)
+    # σ of 0 in every kept epoch is "not given" (how a solution without σ is written, by
+    # RTKLIB's tools and by strapdown's own .pos writer): those columns are dropped, and
+    # the fixes read like a file without σ; a σ <= 0 among positive ones is an error (the
+    # filter weights a fix by 1/σ²)
+    for group, what, unit in ((("sigma_n", "sigma_e", "sigma_d"), "position", "m"),
+                              (("sigma_vn", "sigma_ve", "sigma_vd"), "velocity", "m/s")):
+        cols = [c for c in group if c in values]
+        if cols and all(np.all(values[c][mask] == 0.0) for c in cols):
+            for c in cols:
+                del values[c]
+            continue
+        for c in cols:
+            if np.any(mask & ~(values[c] > 0)):
+                r = int(np.argmax(mask & ~(values[c] > 0)))
+                raise InputError(f"{what} sigma {float(values[c][r])!r} {unit}; expected a "
+                                 "number > 0 (or 0 in every epoch: no sigma)", file=name,
+                                 row=int(lines[r]), column=c)
     t, week = gps_time_from_unix(whole[mask], time_origin, frac[mask])
     order = ["lat", "lon", "alt", "sigma_n", "sigma_e", "sigma_d", "VN", "VE", "VD",
              "sigma_vn", "sigma_ve", "sigma_vd", "Q", "ns"]
