@@ -13,7 +13,7 @@ file/option, nothing written, inputs unchanged). Anything else is recorded by cl
 """
 from __future__ import annotations
 
-import argparse, collections, gzip, io, json, os, random, re, signal, shutil, sys, tempfile, time, warnings
+import argparse, collections, gzip, io, json, os, random, re, signal, shutil, tempfile, time, warnings
 from pathlib import Path
 
 from .bases import Bases
