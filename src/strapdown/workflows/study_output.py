@@ -11,9 +11,7 @@ removed too: :class:`StudyOutputs`).
 """
 from __future__ import annotations
 
-import math
 import os
-import secrets
 from pathlib import Path
 from typing import Any
 
@@ -58,43 +56,28 @@ def parse_ints(text: str, option: str, *, positive: bool = True,
 
 def check_number(value: float, option: str, *, positive: bool = False,
                  nonneg: bool = False, upper: float | None = None) -> float:
-    """``value`` must be finite (and > 0 / >= 0 / <= upper when asked)."""
-    v = float(value)
-    if not math.isfinite(v):
-        raise OptionError(f"expected a finite number; got {v!r}", option)
-    if positive and not v > 0:
-        raise OptionError(f"expected a number > 0; got {v!r}", option)
-    if nonneg and v < 0:
-        raise OptionError(f"expected a number >= 0; got {v!r}", option)
-    if upper is not None and v > upper:
-        raise OptionError(f"expected a number <= {upper!r}; got {v!r}", option)
-    return v
+    """``value`` must be finite (and > 0 / >= 0 / <= upper when asked): the shared option
+    check :func:`strapdown.cli_checks.check_number` in the studies' short form."""
+    from ..cli_checks import check_number as _check
+    low = 0.0 if (positive or nonneg) else None
+    return float(_check(value, option, "a number", low=low, low_open=positive, high=upper))
 
 
 def check_output(path: str | os.PathLike | None, option: str) -> Path | None:
-    """The output path of ``option``; its parent folder must exist (not created)."""
+    """The output path of ``option`` (:func:`strapdown.io.atomic.check_output_path`: not a
+    folder, its folder exists and is writable, not created); None when not given."""
     if path is None:
         return None
-    target = Path(path)
-    parent = target.parent if str(target.parent) else Path(".")
-    if target.is_dir():
-        raise OptionError(f"'{target}' is a folder; expected a file name", option)
-    if not parent.is_dir():
-        raise OptionError(f"folder '{parent}' of '{target}' does not exist; create it first",
-                          option)
-    return target
-
-
-def _tmp(target: Path) -> Path:
-    return target.parent / f".{target.stem}.{os.getpid()}.{secrets.token_hex(4)}.tmp" \
-        f"{target.suffix}"
+    from ..io.atomic import check_output_path
+    check_output_path(path, option)
+    return Path(path)
 
 
 class StudyOutputs:
     """Atomic writers of a study's outputs; on a failure :meth:`abort` removes them all.
 
     Use as a context manager: an exception inside removes what was written and
-    re-raises (an ``OSError`` as :class:`OptionError` naming the option).
+    re-raises (an ``OSError`` as an :class:`InputError` naming the target).
     """
 
     def __init__(self) -> None:
@@ -117,28 +100,23 @@ class StudyOutputs:
                 pass
         self.written = []
 
-    def _replace(self, tmp: Path, target: Path, option: str, write) -> None:
-        try:
+    def _replace(self, target: Path, write) -> None:
+        """``write(tmp)`` to a temporary file renamed over ``target``
+        (:func:`strapdown.io.atomic.atomic_path`: an ``OSError`` names ``target``)."""
+        from ..io.atomic import atomic_path
+        with atomic_path(target) as tmp:
             write(tmp)
-            os.replace(tmp, target)
-        except OSError as exc:
-            raise OptionError(f"cannot write '{target}': {exc.strerror or exc}",
-                              option) from None
-        finally:
-            if tmp.exists():
-                tmp.unlink()
         self.written.append(target)
 
-    def table(self, df: pd.DataFrame, path: Path | None, option: str = "--out") -> None:
+    def table(self, df: pd.DataFrame, path: Path | None) -> None:
         """Write ``df`` (without its index) as CSV."""
         if path is None:
             return
-        self._replace(_tmp(path), path, option, lambda p: df.to_csv(p, index=False))
+        self._replace(path, lambda p: df.to_csv(p, index=False))
 
-    def figure(self, fig: Any, path: Path | None, option: str = "--plot",
-               dpi: int = 110) -> None:
+    def figure(self, fig: Any, path: Path | None, dpi: int = 110) -> None:
         """Save a matplotlib figure (format from the extension)."""
         if path is None:
             return
         fmt = path.suffix.lstrip(".").lower() or "png"
-        self._replace(_tmp(path), path, option, lambda p: fig.savefig(p, dpi=dpi, format=fmt))
+        self._replace(path, lambda p: fig.savefig(p, dpi=dpi, format=fmt))
