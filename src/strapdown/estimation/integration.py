@@ -621,17 +621,25 @@ def _result(run: IntegrationRun, cfg: IntegrationConfig, caught: list, tic: floa
     run.innov_aid = []
     rej_df = pd.DataFrame(run.rejected, columns=["t", "type", "row", "nis", "threshold"])
     smoothed = _smooth_epochs(run.sm, model, names) if run.smooth else None
+    repairs = _reissue_warnings(caught, stacklevel=4)
+    final_sigma = (dict(zip(names, np.sqrt(var_last).tolist())) if len(sig_df) else {})
+    health = run.health.summary(innov_df, final_sigma, nis_test=not run.smf)
+    return _finish(run, cfg, caught, tic, traj, epochs, sig_df, sens_df, innov_df, rej_df,
+                   cov, smoothed, repairs, health, len(innov_df), len(rej_df))
+
+
+def _reissue_warnings(caught: list, stacklevel: int) -> list[str]:
+    """The warnings recorded during a run, issued again: the covariance repairs and
+    numerical ``RuntimeWarning`` s once, counted, with the first; every other warning as
+    it was. Returns the repair messages (for the diagnostics)."""
     repairs = [str(w.message) for w in caught if issubclass(w.category, RuntimeWarning)]
     for w in caught:
         if not issubclass(w.category, RuntimeWarning):
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     if repairs:
         warnings.warn(f"integrate: {len(repairs)} covariance repair(s) or numerical warnings; "
-                      f"first: {repairs[0]}", RuntimeWarning, stacklevel=3)
-    final_sigma = (dict(zip(names, np.sqrt(var_last).tolist())) if len(sig_df) else {})
-    health = run.health.summary(innov_df, final_sigma, nis_test=not run.smf)
-    return _finish(run, cfg, caught, tic, traj, epochs, sig_df, sens_df, innov_df, rej_df,
-                   cov, smoothed, repairs, health, len(innov_df), len(rej_df))
+                      f"first: {repairs[0]}", RuntimeWarning, stacklevel=stacklevel)
+    return repairs
 
 
 def _result_drained(run, cfg, caught, tic, names) -> IntegrationResult:
@@ -642,13 +650,7 @@ def _result_drained(run, cfg, caught, tic, names) -> IntegrationResult:
     epochs = trajectory_frame(np.hstack([ep, rph]))
     traj = trajectory_frame(np.vstack(run.traj_parts) if run.traj_parts
                             else np.empty((0, 14)))
-    repairs = [str(w.message) for w in caught if issubclass(w.category, RuntimeWarning)]
-    for w in caught:
-        if not issubclass(w.category, RuntimeWarning):
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-    if repairs:
-        warnings.warn(f"integrate: {len(repairs)} covariance repair(s) or numerical warnings; "
-                      f"first: {repairs[0]}", RuntimeWarning, stacklevel=4)
+    repairs = _reissue_warnings(caught, stacklevel=5)
     final_sigma = (dict(zip(names, np.sqrt(run.var_last).tolist()))
                    if run.var_last is not None else {})
     health = run.health.summary(run.digest, final_sigma, nis_test=not run.smf)

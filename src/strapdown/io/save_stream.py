@@ -48,7 +48,22 @@ PARQUET_ROW_GROUP = 1 << 17
 RENDER_ROWS = 4096
 
 
-class SolutionStream:
+class _Stream:
+    """A file written in pieces: as a context manager, :meth:`close` (rename into place)
+    on success and :meth:`abort` (remove the temporary file) on an exception."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, typ, exc, tb) -> bool:
+        if typ is None:
+            self.close()
+        else:
+            self.abort()
+        return False
+
+
+class SolutionStream(_Stream):
     """Write a trajectory in chunks (module notes).
 
     Parameters
@@ -80,17 +95,6 @@ class SolutionStream:
         self._pending: list[pd.DataFrame] = []
         self._n_pending = 0
         self._closed = False
-
-    # ------------------------------------------------------------------ context
-    def __enter__(self) -> SolutionStream:
-        return self
-
-    def __exit__(self, typ, exc, tb) -> bool:
-        if typ is None:
-            self.close()
-        else:
-            self.abort()
-        return False
 
     # ------------------------------------------------------------------ writing
     def _open(self, frame: pd.DataFrame) -> None:
@@ -199,7 +203,7 @@ class SolutionStream:
                 pass
 
 
-class TableStream:
+class TableStream(_Stream):
     """A CSV table written in pieces: the bytes :func:`~strapdown.io._csv.write_csv_atomic`
     (``%.17g``, no index) writes for the concatenated frame.
 
@@ -222,16 +226,6 @@ class TableStream:
         self._cm = atomic_binary(self.path)
         self._fh = self._cm.__enter__()
         self._fh.write((",".join(_csv_quote(n) for n in self.names) + "\n").encode("utf-8"))
-
-    def __enter__(self) -> TableStream:
-        return self
-
-    def __exit__(self, typ, exc, tb) -> bool:
-        if typ is None:
-            self.close()
-        else:
-            self.abort()
-        return False
 
     def _code(self, values) -> np.ndarray:
         out = np.empty(len(values), dtype=np.int64)
