@@ -237,3 +237,23 @@ def test_attitude_error_is_minus_phi():
     np.testing.assert_allclose(c_e, (np.eye(3) - skew) @ c_t, atol=1e-6)
     np.testing.assert_allclose(err[["att_n", "att_e", "att_d"]].to_numpy()[0] * ARCSEC, -phi,
                                rtol=1e-9)
+
+
+def test_nees_consistency_bounds_are_those_of_chi2():
+    """The ensemble check against independent draws: the means of N runs of χ²(9) NEES
+    values pass; the same values 2.5× too large (an overconfident filter) are reported
+    with a warning naming the bounds."""
+    import warnings as _w
+
+    from strapdown.workflows.montecarlo import nees_consistency
+    rng = np.random.default_rng(3)
+    draws = rng.chisquare(9, size=(40, 300)).mean(axis=1)
+    with _w.catch_warnings():
+        _w.simplefilter("error")
+        good = nees_consistency(draws)
+    assert good["consistent"] and good["bounds"][0] < 9.0 < good["bounds"][1]
+    # chi2(360) / 40 at 0.5 % and 99.5 %: 7.37 and 10.82 (the figures of the README)
+    assert abs(good["bounds"][0] - 7.37) < 0.01 and abs(good["bounds"][1] - 10.82) < 0.01
+    with pytest.warns(UserWarning, match="not consistent"):
+        bad = nees_consistency(2.5 * draws)
+    assert not bad["consistent"]

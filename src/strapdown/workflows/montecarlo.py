@@ -329,7 +329,34 @@ def run_scenario_montecarlo(scenario: str | Path | dict[str, Any], n: int, out: 
     return {"n": res.n, "seed": res.seed, "executed": len(res.executed),
             "skipped": len(res.skipped), "seconds": res.seconds, "out": str(out),
             "files": {"runs": str(Path(out) / "runs"), "summary": str(Path(out) / "summary.parquet"),
-                      "ensemble": str(stats_path)}, "ensemble": ensemble}
+                      "ensemble": str(stats_path)}, "ensemble": ensemble,
+            "consistency": nees_consistency(s["nees_mean"].to_numpy(float))
+            if "nees_mean" in s else None}
+
+
+def nees_consistency(run_means: np.ndarray, states: int = _NAV,
+                     probability: float = 0.99) -> dict[str, Any]:
+    """Whether the filter is consistent on the ensemble: the mean over the runs of each
+    run's mean NEES against the two-sided ``probability`` bounds of the mean of ``N``
+    independent χ²(``states``) values, ``χ²_p(states·N) / N`` (Bar-Shalom, Li and
+    Kirubarajan 2001, sec. 5.4.2). The bounds are those of one epoch; a run's time
+    mean has less spread, so a mean outside them is surely inconsistent. An
+    inconsistent filter (e.g. a scenario with sensor errors the filter does not model)
+    is reported with a warning: the ensemble is still what it is."""
+    from ..estimation.filters import chi2_ppf
+    n = int(len(run_means))
+    mean = float(np.mean(run_means)) if n else float("nan")
+    lo, hi = (float(v) / n for v in chi2_ppf(np.array([(1 - probability) / 2,
+                                                        (1 + probability) / 2]), states * n))
+    ok = bool(lo <= mean <= hi)
+    if not ok:
+        warnings.warn(f"the filter is not consistent on this scenario: mean NEES {mean:.2f} "
+                      f"over {n} runs, outside its {probability:.0%} bounds [{lo:.2f}, "
+                      f"{hi:.2f}] for {states} states ({'over' if mean > hi else 'under'}"
+                      "confident: sensor errors the filter does not model, or noise set "
+                      "too " + ("low" if mean > hi else "high") + ")", UserWarning, stacklevel=2)
+    return {"nees_mean": mean, "bounds": [lo, hi], "probability": probability,
+            "states": states, "consistent": ok}
 
 
 #: MC table columns and the filter states they are errors of (σ is sign-free)
