@@ -246,6 +246,8 @@ _SPLIT_DRIVER = r"""
 import json, sys, time
 t0 = time.process_time()
 import strapdown.cli, strapdown.workflows.navigate as wn
+import strapdown.workflows.navigate_aided as wa, strapdown.workflows.navigate_memory as wm
+import strapdown.workflows.navigate_stream as ws
 if AIDED:
     import strapdown.estimation.integration as ei
 t_import = time.process_time() - t0
@@ -268,12 +270,12 @@ def run(argv):
 tic = time.process_time()
 run(SHORT)                                   # numba cache loading, first calls
 t_first = time.process_time() - tic
-timed(wn, "read_imu_calibrated", "read IMU CSV")
-timed(wn, "write_solution", "write trajectory CSV")
-timed(wn, "write_csv_atomic", "write sidecar CSVs")
+timed(wm, "read_imu_calibrated", "read IMU CSV")
+timed(wm, "write_solution", "write trajectory CSV")
+timed(wm, "write_csv_atomic", "write sidecar CSVs")
 if AIDED:
-    timed(wn, "prepare_gnss", "read GNSS CSV")
-    timed(wn, "data_integration_config", "sensor class / config")
+    timed(ws, "prepare_gnss", "read GNSS CSV")
+    timed(wa, "data_integration_config", "sensor class / config")
     # bound in the workflow's namespace in older versions, imported at the call now
     timed(wn if hasattr(wn, "integrate") else ei, "integrate", "filter (integrate)")
 else:

@@ -160,7 +160,7 @@ def config_key_supported() -> bool:
     """True if ``[integration] imu = "<preset>"`` is accepted by the installed package."""
     import tempfile
 
-    from strapdown.workflows.navigate import load_navigate_config
+    from strapdown.workflows.navigate_config import load_navigate_config
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "imu.toml"
         path.write_text('[integration]\nimu = "hg1700"\n', encoding="utf-8")
@@ -339,7 +339,7 @@ def run_metrics(nav_path: Path, truth_path: Path, gnss_path: Path,
     with ``jump`` (``(t, duration, north)``) also how many of the jumped position fixes
     were rejected and the largest horizontal error while they lasted."""
     from strapdown.analysis.metrics import trajectory_errors
-    from strapdown.workflows.navigate import sidecar_paths
+    from strapdown.workflows.navigate_aided import sidecar_paths
 
     nav = read_csv_t(nav_path)
     side = sidecar_paths(nav_path)

@@ -14,7 +14,7 @@ attitude copied from the SPAN reference. Here:
 * data straight from the raw files through :func:`strapdown.io.kingston.read_kingston`
   (stale and large-σ GNSS epochs are *kept*: finding them is the filter's job);
 * the filter configuration is the one ``strapdown navigate`` makes with no
-  ``--config`` (:func:`strapdown.workflows.navigate.data_integration_config`):
+  ``--config`` (:func:`strapdown.workflows.navigate_config.data_integration_config`):
   the sensor class chosen from the record's static start
   (:mod:`strapdown.estimation.sensor_class`), an unknown lever arm estimated;
   ``--preset NAME`` gives it ``[integration] imu = NAME`` instead;
@@ -90,10 +90,10 @@ def default_config(preset: str | None = None, data: tuple | None = None,
     ``[integration] imu = preset``: an unknown sensor gets the class its static start
     shows when ``data = (t, dtheta, dv, gnss)`` is given (else the consumer-MEMS
     noise), an unknown lever arm is estimated, ...
-    (:func:`strapdown.workflows.navigate.data_integration_config`); ``with_info``: also
+    (:func:`strapdown.workflows.navigate_config.data_integration_config`); ``with_info``: also
     how the sensor was chosen."""
-    from strapdown.workflows.navigate import (data_integration_config, integration_config,
-                                              load_navigate_config)
+    from strapdown.workflows.navigate_config import (data_integration_config,
+                                                     integration_config, load_navigate_config)
     table = dict(load_navigate_config(None)[1])
     if preset:
         table["imu"] = preset

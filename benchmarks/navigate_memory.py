@@ -12,7 +12,7 @@ remove). Then the output-equality check on a record of ``--check-minutes``: the
 streamed CLI output against the in-memory result, byte for byte -- pure inertial:
 :class:`Navigator` over the whole array and
 :func:`~strapdown.io.save.write_solution`; aided: the in-memory workflow
-:func:`strapdown.workflows.navigate._run_navigate_aided_memory` (the whole record read
+:func:`strapdown.workflows.navigate_memory._run_navigate_aided_memory` (the whole record read
 at once, :func:`integrate`, :func:`_merge_epochs`; the check record must fit in the
 first piece, :data:`strapdown.io.imu_stream.PREFIX_SAMPLES` = 10.9 min at 200 Hz, from
 which the streamed run takes its data-derived settings). Target: peak RSS <= 300 MB,
@@ -110,7 +110,9 @@ def check_equal(folder: Path, minutes: float, rate: float) -> dict[str, bool]:
     from strapdown.io.save import write_solution
     from strapdown.mechanization.navigator import (Navigator, NavigatorConfig,
                                                    trajectory_with_initial)
-    from strapdown.workflows import navigate as nv
+    from strapdown.io.trajectory_csv import parse_init
+    from strapdown.workflows.navigate_config import load_navigate_config
+    from strapdown.workflows.navigate_memory import _run_navigate_aided_memory
     folder.mkdir(parents=True, exist_ok=True)
     imu = write_record(folder, minutes / 60.0, rate)
     same = {}
@@ -120,13 +122,13 @@ def check_equal(folder: Path, minutes: float, rate: float) -> dict[str, bool]:
         ref = folder / f"memory_{mode}.csv"
         if mode == "inertial":
             d = read_imu(imu)
-            pva = nv.parse_init(INIT)
+            pva = parse_init(INIT)
             rows = Navigator(pva, NavigatorConfig(altitude="fixed"), d.kind).process_arrays(
                 d.t, d.gyro, d.accel)
             write_solution(trajectory_with_initial(pva, d.t[0], rows), ref)
         else:
-            table = nv.load_navigate_config(None)[1]
-            nv._run_navigate_aided_memory(imu, INIT, folder / "gnss.csv", ref, {}, table, {})
+            table = load_navigate_config(None)[1]
+            _run_navigate_aided_memory(imu, INIT, folder / "gnss.csv", ref, {}, table, {})
         same[mode] = got.read_bytes() == ref.read_bytes()
     return same
 

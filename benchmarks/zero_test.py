@@ -34,8 +34,9 @@ import pandas as pd
 from strapdown import rotation
 from strapdown.analysis.metrics import error_summary, trajectory_errors
 from strapdown.mechanization.navigator import NavigatorConfig, navigate
-from strapdown.motion.profile import (Accelerate, Climb, Cruise, Descend, Hold, Pitch, Profile,
-                                      Roll, Start, Turn, Waypoints)
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import (Accelerate, Climb, Cruise, Descend, Hold, Pitch, Roll,
+                                       Start, Turn, Waypoints)
 
 D = math.radians
 

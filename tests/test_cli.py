@@ -264,7 +264,7 @@ def test_help_keeps_units_in_brackets():
 
 
 def test_design_studies_are_registered():
-    """The studies defined in their workflow modules are commands of `strapdown study`."""
+    """The studies (defined in strapdown.cli.study) are commands of `strapdown study`."""
     res = runner.invoke(app, ["study", "--help"])
     for name in ("integration", "damping", "bandwidth", "quantization", "wordlength", "methods",
                  "requirements"):

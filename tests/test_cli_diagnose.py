@@ -10,7 +10,8 @@ from typer.testing import CliRunner
 from strapdown.cli import app
 from strapdown.diagnostics.block import RedundantBlock
 from strapdown.io.trajectory_csv import read_trajectory
-from strapdown.motion.profile import Accelerate, Cruise, Hold, Profile, Start
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Accelerate, Cruise, Hold, Start
 from strapdown.workflows.diagnose import write_block_imu
 
 RATE = 100.0

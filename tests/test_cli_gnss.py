@@ -20,7 +20,8 @@ from strapdown.io.gnss_csv import write_gnss
 from strapdown.io.imu_csv import write_imu
 from strapdown.io.trajectory_csv import write_trajectory
 from strapdown.motion.aiding import simulate_gnss
-from strapdown.motion.profile import Accelerate, Cruise, Hold, Profile, Start, Turn
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Accelerate, Cruise, Hold, Start, Turn
 
 runner = CliRunner()
 D = math.radians
@@ -298,7 +299,7 @@ def test_truth_metrics_known_offset(data, tmp_path):
     on times between the truth samples: the errors are those offsets."""
     from strapdown import rotation as rot
     from strapdown.io.trajectory_csv import read_trajectory
-    from strapdown.workflows.navigate import truth_metrics
+    from strapdown.workflows.truth_metrics import truth_metrics
     truth = read_trajectory(data["truth"])
     ti = truth.index.to_numpy()
     # the truth is sampled at 10 Hz: compare on its own epochs (interpolation exact there)
@@ -430,7 +431,8 @@ def test_a_failed_run_warns_and_exits_3_unless_allowed(data, tmp_path):
 
 def test_progress_reports_the_filter_run(data, tmp_path):
     """The progress callback of the aided run goes through the IMU samples in order."""
-    from strapdown.workflows.navigate import load_navigate_config, run_navigate_aided
+    from strapdown.workflows.navigate import run_navigate_aided
+    from strapdown.workflows.navigate_config import load_navigate_config
     nav, integ = load_navigate_config(data["config"])
     calls = []
     run_navigate_aided(data["imu"], data["init"], data["gnss"], tmp_path / "p.csv", nav, integ,
@@ -446,7 +448,7 @@ def test_adaptive_window_from_the_config(tmp_path, window, expected):
     """``[integration] adaptive_window``: the sliding window of the adaptive filter, or
     with 0 the growing mean (thesis eq. 3.28); a negative window names the key."""
     from strapdown.config import ConfigError
-    from strapdown.workflows.navigate import integration_config, load_navigate_config
+    from strapdown.workflows.navigate_config import integration_config, load_navigate_config
     cfg = tmp_path / "c.toml"
     cfg.write_text('[integration]\nfilter = "adaptive"\n'
                    + ("" if window is None else f"adaptive_window = {window}\n"))

@@ -87,7 +87,7 @@ def test_latin1_toml_names_the_offset(tmp_path):
 
 
 def test_binary_diagnose_config_and_block_and_segments(tmp_path):
-    from strapdown.calibration.session import read_segments
+    from strapdown.calibration.session_segments import read_segments
     from strapdown.diagnostics.block import load_block
     from strapdown.workflows.diagnose import load_diagnose_config
     path = tmp_path / "bad.toml"
@@ -113,7 +113,7 @@ def test_binary_diagnose_config_and_block_and_segments(tmp_path):
 ])
 def test_navigator_integer_keys_name_file_line_and_key(tmp_path, value, expected):
     from strapdown.mechanization.navigator import NavigatorConfig
-    from strapdown.workflows.navigate import load_navigate_config
+    from strapdown.workflows.navigate_config import load_navigate_config
     path = tmp_path / "nav.toml"
     path.write_text(f"# navigator options\n[navigator]\nconing_samples = {value}\n")
     table, _ = load_navigate_config(path, integration=False)
@@ -229,7 +229,7 @@ def test_read_only_target_is_named_not_its_temporary_file(tmp_path, monkeypatch)
     root may write anywhere): the error names the file asked for."""
     import builtins
 
-    from strapdown.io import _csv
+    from strapdown.io import _csv_write
     real_open = builtins.open
 
     def deny(file, *args, **kwargs):
@@ -237,11 +237,11 @@ def test_read_only_target_is_named_not_its_temporary_file(tmp_path, monkeypatch)
             raise PermissionError(errno.EACCES, "Permission denied", str(file))
         return real_open(file, *args, **kwargs)
 
-    monkeypatch.setattr(_csv, "open", deny, raising=False)
+    monkeypatch.setattr(_csv_write, "open", deny, raising=False)
     target = tmp_path / "ro" / "traj.csv"
     target.parent.mkdir()
     with pytest.raises(InputError) as info:
-        _csv.write_csv_atomic(pd.DataFrame({"t": [0.0, 1.0]}), target)
+        _csv_write.write_csv_atomic(pd.DataFrame({"t": [0.0, 1.0]}), target)
     assert str(info.value) == (f"{target}: cannot write the file: permission denied (is the "
                                f"folder '{target.parent}' writable?)")
     assert list(target.parent.iterdir()) == []

@@ -9,8 +9,10 @@ import math
 import pytest
 
 import strapdown.config as config
-from strapdown.config import (REQUIRED, ConfigError, Spec, key_lines, load_config,
-                              parse_quantity, validate)
+from strapdown.config import ConfigError, Spec, validate
+from strapdown.config.files import key_lines, load_config
+from strapdown.config.schema import REQUIRED
+from strapdown.config.units import parse_quantity
 from strapdown.errors import InputError
 
 DEG = math.pi / 180.0

@@ -114,7 +114,7 @@ def check_rate_applies(rate: Optional[float], imu: Path, option: str = "--rate")
     imucal session CSV); on a file with a time column it would be ignored: an error."""
     if rate is None or not Path(imu).is_file():
         return
-    from .calibration.session import is_imucal_file
+    from .io.imucal import is_imucal_file
     if not is_imucal_file(imu):
         not_applicable(option, f"to '{imu}': it is for a file without time column (imucal "
                         "session CSV); this file's rate comes from its time column")
@@ -134,8 +134,7 @@ def check_navigate_options(*, imu: Path, out: Path, gnss: Optional[Path],
     """The options of ``navigate`` that can be judged before any file is read: ranges and
     choices (each error names its option), ``--gnss-date`` only where it applies (an NMEA
     log), and ``--out`` (and, with ``--gnss``, its sidecars) never one of the inputs."""
-    from .io.atomic import check_output_path
-    from .io.plausibility import check_output_not_input
+    from .io.atomic import check_output_not_input, check_output_path
     from .io.save import SOLUTION_SUFFIXES
     check_axes(imu_axes)
     check_number(coning_samples, "--coning-samples", "an integer", low=1, high=6)
@@ -169,6 +168,6 @@ def check_navigate_options(*, imu: Path, out: Path, gnss: Optional[Path],
                           f"{', '.join(x for x in SOLUTION_SUFFIXES if x)}", "--out")
     check_output_path(out, "--out", inputs=inputs, what="trajectory file")
     if gnss is not None:
-        from .workflows.navigate import sidecar_paths
+        from .workflows.navigate_aided import sidecar_paths
         for side in sidecar_paths(out).values():
             check_output_not_input(side, inputs, option="--out")

@@ -25,11 +25,12 @@ import numpy as np
 import pytest
 
 from strapdown import rotation as rot
-from strapdown.alignment.analytic import (alignment_errors, alignment_sigma, analytic_alignment,
-                                          fig_2_14_data, plot_fig_2_14, required_duration)
+from strapdown.alignment.analytic import analytic_alignment
+from strapdown.alignment.error_model import alignment_errors, alignment_sigma, required_duration
+from strapdown.alignment.fig_2_14 import fig_2_14_data, plot_fig_2_14
 from strapdown.errors import InputError
 from strapdown.imu import ImuModel
-from strapdown.imu.model import TriadErrors
+from strapdown.imu.triad import TriadErrors
 from strapdown.motion.analytic import Coning, ConstantTurn, Stationary
 
 DEG_H = math.radians(1.0) / 3600
@@ -177,7 +178,8 @@ def _vibrating_car(T=60.0, seed=0, accel_bias=(0.0, 0.0, 0.0), moving=False):
     """A parked car with the engine on (25 Hz angular + linear vibration, per-sample rate
     scatter ~0.02 rad/s as measured) and a MEMS IMU (500 deg/h gyro biases); ``moving``:
     the car drives off half-way."""
-    from strapdown.motion.profile import Accelerate, Hold, Profile, Start, Vibration
+    from strapdown.motion.profile import Profile
+    from strapdown.motion.segments import Accelerate, Hold, Start, Vibration
     vib = Vibration(frequency=25.0, angular=(math.radians(0.012), math.radians(0.008),
                                              math.radians(0.006)),
                     linear=(0.8, 0.5, 1.0), angular_phase=(0.0, 1.0, 2.0))
@@ -223,7 +225,7 @@ def test_vibrating_parked_car_levels_and_motion_is_still_refused():
 
 
 def test_stationarity_limits_from_the_sensor_class():
-    from strapdown.alignment.analytic import stationarity_limits
+    from strapdown.alignment.stationarity import stationarity_limits
     p = ImuModel.from_preset("stim300")
     lim = stationarity_limits(float(p.gyro.white_noise[0]), float(p.accel.white_noise[0]),
                               5 * DEG_H, 1e-2, rate=100.0)

@@ -10,7 +10,8 @@ from strapdown.errors import AlgorithmError
 from strapdown.estimation.integration import IntegrationConfig, integrate
 from strapdown.imu import ImuModel, TriadErrors
 from strapdown.motion.aiding import simulate_gnss
-from strapdown.motion.profile import Accelerate, Cruise, Hold, Profile, Start, Turn
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Accelerate, Cruise, Hold, Start, Turn
 
 D = math.radians
 RATE = 100.0
@@ -145,7 +146,7 @@ DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "kingsto
 @pytest.mark.skipif(not (DATA / "f_w_IMSseconds_dt.mat").is_file(),
                     reason=f"Kingston 2008 data set not found at {DATA}")
 def test_kingston_static_start_heading_from_motion():
-    from strapdown.alignment.analytic import imu_increments
+    from strapdown.alignment.imu_input import imu_increments
     from strapdown.io.kingston import read_kingston
     k = read_kingston(DATA)
     t, g, a = imu_increments(k.imu)

@@ -35,7 +35,7 @@ from strapdown.alignment.fine import (fine_alignment, gyrocompass_sigma, time_to
                                       two_position_increments)
 from strapdown.errors import InputError
 from strapdown.imu import ImuModel
-from strapdown.imu.model import TriadErrors
+from strapdown.imu.triad import TriadErrors
 from strapdown.motion.analytic import ConstantTurn, Stationary
 
 DEG_H = math.radians(1.0) / 3600

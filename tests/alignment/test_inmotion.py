@@ -9,7 +9,8 @@ from strapdown.alignment.inmotion import (InMotionAlignmentError, InMotionConfig
 from strapdown.estimation.integration import IntegrationConfig
 from strapdown.imu import ImuModel, TriadErrors
 from strapdown.motion.aiding import simulate_gnss
-from strapdown.motion.profile import Accelerate, Cruise, Profile, Start, Turn
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Accelerate, Cruise, Start, Turn
 
 D = math.radians
 RATE = 100.0

@@ -6,11 +6,13 @@ import pandas as pd
 import pytest
 
 from strapdown import rotation as rot
-from strapdown.alignment.transfer import (UNKNOWN_MEMS_GRADE, TransferConfig, mems_grade,
-                                          offset_imu_increments, transfer_align)
+from strapdown.alignment.offset_imu import offset_imu_increments
+from strapdown.alignment.transfer import transfer_align
+from strapdown.alignment.transfer_config import UNKNOWN_MEMS_GRADE, TransferConfig, mems_grade
 from strapdown.imu import ImuModel, TriadErrors
 from strapdown.mechanization.navigator import navigate
-from strapdown.motion.profile import Accelerate, Cruise, Profile, Roll, Start, Turn
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Accelerate, Cruise, Roll, Start, Turn
 
 D = math.radians
 RATE = 100.0

@@ -1,4 +1,5 @@
-"""Tests of strapdown.analysis.allan against noise processes of known Allan deviation."""
+"""Tests of the Allan analysis (strapdown.analysis.allan, allan_variance, allan_fit, allan_plot)
+against noise processes of known Allan deviation."""
 import json
 import math
 
@@ -8,9 +9,11 @@ import pytest
 from scipy.optimize import minimize_scalar
 from scipy.signal import lfilter
 
-from strapdown.analysis import allan
-from strapdown.analysis.allan import (allan_deviation, allan_from_file, fit_noise_terms,
-                                      plot_allan)
+from strapdown.analysis import allan_fit
+from strapdown.analysis.allan import allan_from_file
+from strapdown.analysis.allan_fit import fit_noise_terms
+from strapdown.analysis.allan_plot import plot_allan
+from strapdown.analysis.allan_variance import allan_deviation
 from strapdown.config import parse_quantity
 from strapdown.errors import InputError
 from strapdown.io.imu_csv import ImuData, write_imu
@@ -200,7 +203,7 @@ def test_gyro_catalogue_units_against_pint():
                            ("random_walk", "1 deg/h/sqrt(h)", "rad/s**1.5"),
                            ("ramp", "1 deg/h**2", "rad/s**2"),
                            ("quantization", "1 arcsec", "rad")):
-        factor = allan._UNITS["gyro"][name][2]
+        factor = allan_fit._UNITS["gyro"][name][2]
         assert factor * parse_quantity(text, si) == pytest.approx(1.0, rel=1e-12), name
 
 
@@ -318,7 +321,7 @@ def test_short_record_reports_no_rate_random_walk():
         assert rw["coefficient"] == 0.0 and rw["value"] == 0.0, seed
         if rw.get("dropped"):
             flagged += 1
-            assert rw["significance"] < allan.Z_MIN and rw["unsupported_value"] > 0
+            assert rw["significance"] < allan_fit.Z_MIN and rw["unsupported_value"] > 0
             assert rw["n_clusters"] <= 20
             assert any("rate random walk" in w and "too short" in w for w in fit["warnings"])
         # the bias instability is still read from the flat part
@@ -343,7 +346,7 @@ def test_long_record_keeps_a_known_rate_random_walk():
     rw = fit["terms"]["random_walk"]
     assert not rw.get("dropped")
     assert not any("random walk" in w for w in fit["warnings"])
-    assert rw["significance"] >= allan.Z_MIN
+    assert rw["significance"] >= allan_fit.Z_MIN
     lo, hi = rw["tau_dominant"]
     dom = (df["tau"] >= lo) & (df["tau"] <= hi)
     rel = 1.0 / np.sqrt(2.0 * df.loc[dom, "edf"].to_numpy())

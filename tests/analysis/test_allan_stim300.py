@@ -33,7 +33,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from strapdown.analysis.allan import allan_deviation, fit_noise_terms
+from strapdown.analysis.allan_fit import fit_noise_terms
+from strapdown.analysis.allan_variance import allan_deviation
 from strapdown.imu import ImuModel, TriadErrors
 from strapdown.motion.analytic import Stationary
 
@@ -93,7 +94,7 @@ def test_static_stim300_gyro_bias_instability_from_48_hours():
     assert np.all(np.abs(np.array(b) / B_GYRO - 1) < 0.25)
 
 
-# ------------------------------------------------------------ the two fixes of allan.py these
+# ------------------------------------------ the two fixes of the Allan analysis these
 # recoveries need (fit weights from the fitted curve; no phase noise after frequency noise)
 def test_fit_flat_term_is_unbiased_with_fitted_weights():
     # measured Allan variances with the chi-squared scatter of their edf about N^2/tau + c0
@@ -114,9 +115,9 @@ def test_fit_flat_term_is_unbiased_with_fitted_weights():
 
 
 def test_no_phase_noise_type_after_frequency_noise(monkeypatch):
-    import strapdown.analysis.allan as allan
+    import strapdown.analysis.allan_variance as allan_variance
 
     found = iter([2, 0, -1, 2, None, 1, -2, 0])
-    monkeypatch.setattr(allan, "_noise_id", lambda phase, m: next(found))
-    alpha = allan._noise_types(np.zeros(10), np.arange(1, 9))
+    monkeypatch.setattr(allan_variance, "_noise_id", lambda phase, m: next(found))
+    alpha = allan_variance._noise_types(np.zeros(10), np.arange(1, 9))
     np.testing.assert_array_equal(alpha, [2, 0, -1, 0, 0, 0, -2, 0])

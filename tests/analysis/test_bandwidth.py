@@ -11,8 +11,8 @@ from strapdown.analysis.bandwidth import (ARCMIN, ARCSEC, BrickWallGyro, IdealGy
                                           analytic_drift, bandwidth_drift, bandwidth_drift_case,
                                           filtered_coning_increments, gyro_gain,
                                           linear_gyro_drift, make_gyro, undetected_cone_drift)
-from strapdown.imu.model import TransferFunction
-from strapdown.motion.analytic import coning_inertial_increments
+from strapdown.imu.transfer_function import TransferFunction
+from strapdown.motion.inertial_coning import coning_inertial_increments
 
 
 def test_unfiltered_increments_are_the_exact_coning_increments():
@@ -120,7 +120,8 @@ def test_study_and_command(tmp_path):
     import typer
     from typer.testing import CliRunner
 
-    from strapdown.workflows.study_bandwidth import register, run_bandwidth_study
+    from strapdown.cli.study import register
+    from strapdown.workflows.study_bandwidth import run_bandwidth_study
     result, fig = run_bandwidth_study(freqs=(1, 40), workers=1, progress=False)
     th = result["thesis"]
     assert list(th["thesis_drift"]) == [0.006, 10.8]

@@ -46,7 +46,7 @@ def test_methods_cost_orders_and_table():
 
 @pytest.fixture(scope="module")
 def cli_app():
-    from strapdown.workflows.study_wordlength import register
+    from strapdown.cli.study import register
     app = typer.Typer()
     study = typer.Typer()
     app.add_typer(study, name="study")

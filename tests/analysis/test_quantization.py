@@ -11,7 +11,7 @@ from strapdown.analysis.bandwidth import ARCSEC
 from strapdown.analysis.quantization import (coning_angle, quantization_drift,
                                              quantization_drift_case, quantized_increments)
 from strapdown.mechanization.coning import coning_drift_theory
-from strapdown.motion.analytic import coning_inertial_increments
+from strapdown.motion.inertial_coning import coning_inertial_increments
 
 TH = math.radians(1.0)
 OMZ = 2 * math.pi * 2 * math.sin(TH / 2) ** 2 / ARCSEC    # Ω(1 - cos θ) [arcsec/s], 1 Hz
@@ -114,7 +114,7 @@ def test_study_and_command():
     import typer
     from typer.testing import CliRunner
 
-    from strapdown.workflows.study_bandwidth import register
+    from strapdown.cli.study import register
     app = typer.Typer()
     study = typer.Typer()
     app.add_typer(study, name="study")

@@ -4,7 +4,7 @@ import math
 import pytest
 
 from strapdown.analysis import requirements as rq
-from strapdown.imu.model import TransferFunction
+from strapdown.imu.transfer_function import TransferFunction
 from strapdown.mechanization.coning import coning_drift_theory
 
 

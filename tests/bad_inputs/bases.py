@@ -261,7 +261,8 @@ class Bases:
     @cached_property
     def block(self) -> tuple[str, str, str]:
         from strapdown.diagnostics.block import RedundantBlock
-        from strapdown.motion.profile import Accelerate, Hold, Profile, Start
+        from strapdown.motion.profile import Profile
+        from strapdown.motion.segments import Accelerate, Hold, Start
         from strapdown.workflows.diagnose import write_block_imu
         prof = Profile(Start.from_deg(45.0, 7.0, 300.0, 0.0, 30.0),
                        [Hold(duration=3.0), Accelerate(speed=5.0, duration=3.0)], vehicle="car")

@@ -27,6 +27,8 @@ from typing import Any, Callable, Mapping, Sequence, Union
 
 from typer.testing import CliRunner
 
+from strapdown._jit import NOTICE
+
 #: A file's content: text, bytes, a callable ``f(bases) -> str | bytes`` (``bases`` is the
 #: session's :class:`Bases`), or :data:`FOLDER` for a directory.
 Content = Union[str, bytes, Callable[[Any], Union[str, bytes]], object]
@@ -144,7 +146,8 @@ def check_case(case: Case, tmp_path: Path, bases: Any = None):
         problems.append(("traceback", "traceback in the output"))
     if result.exit_code != case.code:
         problems.append(("exit", f"exit status {result.exit_code}, expected {case.code}"))
-    lines = err.splitlines()
+    # the one-time note of a first (cold-cache) kernel compile is not part of the message
+    lines = [ln for ln in err.splitlines() if ln != NOTICE]
     if len(lines) != 1:
         problems.append(("lines", f"stderr has {len(lines)} lines, expected one"))
     line = lines[-1] if lines else ""

@@ -16,12 +16,12 @@ import numpy as np
 import pytest
 
 from strapdown import rotation as rot
-from strapdown.alignment.transfer import offset_imu_increments
+from strapdown.alignment.offset_imu import offset_imu_increments
 from strapdown.calibration.reference import (ObservabilityError, ReferenceErrors,
                                              calibrate_against_reference,
                                              reference_error_propagation)
-from strapdown.motion.profile import (Accelerate, Climb, Descend, Pitch, Profile, Roll, Start,
-                                      Turn)
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Accelerate, Climb, Descend, Pitch, Roll, Start, Turn
 
 d = math.radians
 LEVER = np.array([3.0, -1.5, 0.8])

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from strapdown.calibration.model import PARAMETER_NAMES, TriadCalibration
-from strapdown.calibration.session import (Segment, calibrate_session, read_calibration_imu,
-                                           read_segments, read_session_imu, static_means,
-                                           validate_segments)
+from strapdown.calibration.session import calibrate_session, static_means
+from strapdown.calibration.session_segments import Segment, read_segments, validate_segments
 from strapdown.errors import InputError
 from strapdown.io.imu_csv import ImuData
+from strapdown.io.imucal import read_calibration_imu, read_session_imu
 
 D2R = math.pi / 180
 G0 = 9.81
@@ -185,7 +185,7 @@ def test_static_limits_from_the_data_hand_held(sim, tmp_path):
     the data, fail with the bench limit of 1 deg/s; a turn inside a static still fails,
     and the message says it turns."""
     from dataclasses import replace
-    from strapdown.calibration.session import static_limits
+    from strapdown.calibration.session_segments import static_limits
     imu, doc = sim
     rng = np.random.default_rng(3)
     segs = _segments(tmp_path, doc)
@@ -251,19 +251,6 @@ def test_segments_file_errors(tmp_path):
                               "orientation": "up"}])
 
 
-def test_imucal_reader_errors(tmp_path):
-    p = tmp_path / "s.csv"
-    p.write_text("n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n0,1,2,3,4,5,6\n"
-                 "1,1,2,3,4,5,6\n3,1,2,3,4,5,6\n")
-    with pytest.raises(InputError, match=r"s.csv, line 4, column 'n_samples': n_samples "
-                                         "jumps from 1 to 3"):
-        read_session_imu(p)
-    p.write_text("n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n0,1,2,3,4,5,6\n"
-                 "1,1,abc,3,4,5,6\n")
-    with pytest.raises(InputError, match="line 3, column 'gyr_y'"):
-        read_session_imu(p)
-
-
 # ----------------------------------------------------------------------------- recorded
 @need_data
 def test_x_p_is_x_axis_up():
@@ -304,8 +291,8 @@ def test_recorded_session_calibrated_beats_raw():
 
 
 # ----------------------------------------------------------------------------- issue 15
-from strapdown.calibration.session import (EARTH_RATE, parse_declared_unit,  # noqa: E402
-                                           read_session)
+from strapdown.calibration.session import EARTH_RATE  # noqa: E402
+from strapdown.calibration.session_input import read_session  # noqa: E402
 
 
 def write_annotated(path: Path, restart: bool = False, acc_scale: float = 1.0,
@@ -375,18 +362,6 @@ def test_annotated_session_errors(tmp_path):
         read_session(p)
     with pytest.raises(InputError, match="--rate"):
         read_session(p, require_rate=True)
-
-
-def test_declared_units_counts():
-    assert parse_declared_unit("counts:16384/g", "accel") == pytest.approx(9.80665 / 16384)
-    assert parse_declared_unit("counts:131/(deg/s)", "gyro") == pytest.approx(D2R / 131)
-    assert parse_declared_unit("counts:131/deg/s", "gyro") == pytest.approx(D2R / 131)
-    assert parse_declared_unit("g", "accel") == pytest.approx(9.80665)
-    assert parse_declared_unit("rad/s", "gyro") == 1.0
-    with pytest.raises(InputError, match="option '--accel-unit'.*counts:N/unit"):
-        parse_declared_unit("counts:/g", "accel")
-    with pytest.raises(InputError, match="option '--gyro-unit'.*positive"):
-        parse_declared_unit("counts:0/(deg/s)", "gyro")
 
 
 def test_earth_rate_removed_with_latitude(sim, tmp_path):

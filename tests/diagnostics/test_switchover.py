@@ -32,7 +32,8 @@ from strapdown.diagnostics.faults import Fault, inject
 from strapdown.diagnostics.parity import ParityDetector
 from strapdown.diagnostics.switchover import (healthy_triads, navigate_redundant,
                                               exclusion_events)
-from strapdown.motion.profile import Cruise, Profile, Start, Turn
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Cruise, Start, Turn
 
 RATE = 100.0
 T_FAULT = 300.0

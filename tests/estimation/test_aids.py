@@ -9,7 +9,8 @@ from strapdown.estimation.aids import GnssAid, check_aid, velocity_is_difference
 from strapdown.estimation.integration import IntegrationConfig, integrate
 from strapdown.imu import ImuModel, TriadErrors
 from strapdown.motion.aiding import simulate_gnss
-from strapdown.motion.profile import Accelerate, Cruise, Hold, Profile, Start, Turn
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Accelerate, Cruise, Hold, Start, Turn
 
 D = math.radians
 

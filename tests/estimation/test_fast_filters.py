@@ -1,6 +1,7 @@
 """The numba-kernel filters of strapdown.estimation.fast_filters against their reference classes.
 
 Each wrapper is driven side by side with the class of :mod:`strapdown.estimation.filters`
+(or :mod:`strapdown.estimation.adaptive_filters`)
 configured as the INS/GNSS pipeline configures it, on reproducible random INS-like
 sequences (15 or 21 states, ``Phi = I + F T + (F T)^2/2``, GNSS position/velocity
 rows, a baro row, outliers, gate switched off for some updates, closed-loop feedback
@@ -14,8 +15,8 @@ import pytest
 
 from strapdown.estimation.fast_filters import (FastAdaptive, FastJazwinski, FastKalman,
                                                FastSequential)
-from strapdown.estimation.filters import (AdaptiveKalmanFilter, FilterDivergenceError,
-                                          JazwinskiFilter, KalmanFilter,
+from strapdown.estimation.adaptive_filters import AdaptiveKalmanFilter, JazwinskiFilter
+from strapdown.estimation.filters import (FilterDivergenceError, KalmanFilter,
                                           SequentialKalmanFilter)
 
 GP = 0.999

@@ -25,7 +25,8 @@ from strapdown.estimation._smf_kernels import (
     smf_workspace_views,
 )
 from strapdown.estimation.fast_set_membership import FastSetMembership
-from strapdown.estimation.filters import FilterDivergenceError, SetMembershipFilter
+from strapdown.estimation.filters import FilterDivergenceError
+from strapdown.estimation.set_membership import SetMembershipFilter
 
 RTOL = 1e-9
 RTOL_S = 1e-7

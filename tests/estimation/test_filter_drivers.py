@@ -30,7 +30,8 @@ from strapdown.estimation.filter_drivers import ReferenceFilter, make_filter
 from strapdown.estimation.integration import FILTERS, IntegrationConfig, integrate
 from strapdown.imu import ImuModel, TriadErrors
 from strapdown.motion.aiding import simulate_gnss
-from strapdown.motion.profile import Accelerate, Cruise, Hold, Profile, Start, Turn
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Accelerate, Cruise, Hold, Start, Turn
 
 D = math.radians
 RATE = 100.0

@@ -1,4 +1,5 @@
-"""Tests for strapdown.estimation.filters against independent truth (χ² statistics, batch LS, geometry)."""
+"""Tests for the filters of strapdown.estimation (filters, adaptive_filters, set_membership)
+against independent truth (χ² statistics, batch LS, geometry)."""
 
 import warnings
 

@@ -10,7 +10,8 @@ from strapdown.estimation.health import (HealthConfig, HealthEvent, HealthMonito
 from strapdown.estimation.integration import IntegrationConfig, integrate
 from strapdown.imu import ImuModel, TriadErrors
 from strapdown.motion.aiding import simulate_gnss
-from strapdown.motion.profile import Accelerate, Cruise, Hold, Profile, Start, Turn
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Accelerate, Cruise, Hold, Start, Turn
 
 D = math.radians
 RATE = 100.0

@@ -11,7 +11,8 @@ from strapdown.estimation.error_model import ErrorModel, nav_state_error
 from strapdown.estimation.integration import IntegrationConfig, integrate
 from strapdown.imu import ImuModel, TriadErrors
 from strapdown.motion.aiding import simulate_gnss
-from strapdown.motion.profile import Accelerate, Cruise, Hold, Profile, Start, Turn
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Accelerate, Cruise, Hold, Start, Turn
 from strapdown import rotation as rot
 
 D = math.radians

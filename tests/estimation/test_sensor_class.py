@@ -6,7 +6,8 @@ import pytest
 
 from strapdown.estimation.sensor_class import MIN_STATIC, select_sensor_class, static_evidence
 from strapdown.imu import ImuModel
-from strapdown.motion.profile import Hold, Profile, Start
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Hold, Start
 
 RATE = 100.0
 

@@ -13,10 +13,12 @@ from strapdown.config import ConfigError, parse_quantity
 from strapdown.errors import InputError
 from strapdown.estimation import sensor_noise as sn
 from strapdown.estimation.sensor_noise import noise_from_preset
+from strapdown.estimation.sensor_noise_cover import cover_allan, filter_allan_variance
+from strapdown.estimation.sensor_noise_datasheet import noise_from_datasheet
 from strapdown.imu.presets import preset_names
 from strapdown.estimation.integration import IntegrationConfig, integrate
 from strapdown.imu import ImuModel
-from strapdown.imu.model import FLICKER_FLOOR, flicker_components
+from strapdown.imu.noise_processes import FLICKER_FLOOR, flicker_components
 from strapdown.motion.aiding import simulate_aiding
 from strapdown.workflows.simulate import Scenario
 
@@ -24,7 +26,7 @@ DEG_H = math.radians(1.0) / 3600.0
 MG = 9.80665e-3
 #: stationary σ of the flicker components per unit B (default range 1 s ... 1e5 s)
 SIGMA_F = float(np.sqrt(np.sum(flicker_components()[1] ** 2)))
-#: [integration] key -> SI unit of strapdown.workflows.navigate
+#: [integration] key -> SI unit of strapdown.workflows.navigate_config
 UNITS = {"arw": "rad/s**0.5", "vrw": "m/s/sqrt(s)", "sigma_gyro_bias": "rad/s",
          "sigma_accel_bias": "m/s**2", "gyro_bias_random_walk": "rad/s/sqrt(s)",
          "accel_bias_random_walk": "m/s**2/sqrt(s)", "sigma_gyro_scale": "",
@@ -76,7 +78,7 @@ def test_table_round_trip_through_units(name):
 
 
 def test_toml_is_accepted_by_navigate(tmp_path):
-    from strapdown.workflows.navigate import integration_config, load_navigate_config
+    from strapdown.workflows.navigate_config import integration_config, load_navigate_config
     n = sn.noise_from_preset("stim300", 21, dynamics="aircraft")
     path = tmp_path / "noise.toml"
     path.write_text(n.to_toml())
@@ -125,7 +127,7 @@ def _sensor_avar(model, noise, T):
     out = {}
     for kind, tr in (("gyro", model.gyro), ("accel", model.accel)):
         _, u, _ = sn._unmodelled(tr, kind, noise.notes["states"], dyn)
-        from strapdown.imu.model import gauss_markov_allan_variance
+        from strapdown.imu.noise_processes import gauss_markov_allan_variance
         a = tr.allan_deviation(T) ** 2 + gauss_markov_allan_variance(T[:, None], u[None, :],
                                                                      dyn.tau)
         out[kind] = a.max(axis=1)
@@ -149,11 +151,11 @@ def test_mapped_allan_deviation_covers_the_sensor(name, states):
 
 def test_flat_floor_gets_the_tangent_pair():
     F = FLICKER_FLOOR * 1e-5
-    white, rw = sn.cover_allan(lambda T: np.full(np.shape(T), F * F), 1e-3)
+    white, rw = cover_allan(lambda T: np.full(np.shape(T), F * F), 1e-3)
     # (4): N^2/T + K^2 T/3 >= F^2 everywhere, equality at T_c = sqrt(3) N / K
     assert white * rw == pytest.approx(math.sqrt(3.0) / 2.0 * F * F, rel=1e-3)
     t_c = math.sqrt(3.0) * white / rw
-    assert sn.filter_allan_variance(t_c, white, rw) == pytest.approx(F * F, rel=1e-3)
+    assert filter_allan_variance(t_c, white, rw) == pytest.approx(F * F, rel=1e-3)
     assert 1.0 <= t_c <= 1000.0      # inside the band
 
 
@@ -162,7 +164,7 @@ def test_old_default_random_walk_is_below_the_hg1700_floor():
     model = ImuModel.from_preset("hg1700")
     T = np.logspace(0, 3, 31)
     sensor = model.accel.allan_deviation(T).max(axis=1)
-    old = np.sqrt(sn.filter_allan_variance(T, 0.07 / 60, 5e-4 / 30))
+    old = np.sqrt(filter_allan_variance(T, 0.07 / 60, 5e-4 / 30))
     assert np.all(old < sensor)
 
 
@@ -283,15 +285,15 @@ def test_noise_from_datasheet_equals_the_preset():
              "accel_misalignment": "1 mrad", "g_sensitivity": "1 deg/h/g",
              "gyro_nonlinearity": "25 ppm", "gyro_range": "200 deg/s",
              "accel_nonlinearity": "100 ppm", "accel_range": "10 g"}
-    d = sn.noise_from_datasheet(table, 21)
+    d = noise_from_datasheet(table, 21)
     p = sn.noise_from_preset("stim300", 21)
     for key in ("arw", "vrw", "sigma_gyro_bias", "sigma_accel_bias", "gyro_bias_driving",
                 "accel_bias_driving", "sigma_gyro_scale", "sigma_accel_scale"):
         assert getattr(d, key) == pytest.approx(getattr(p, key), rel=1e-3), key
     with pytest.raises(ConfigError, match="gyro_bias_instabilty"):
-        sn.noise_from_datasheet({"gyro_bias_instabilty": "1 deg/h"})
+        noise_from_datasheet({"gyro_bias_instabilty": "1 deg/h"})
     with pytest.raises(ConfigError, match="arw"):
-        sn.noise_from_datasheet({"arw": "0.15 m/s"})
+        noise_from_datasheet({"arw": "0.15 m/s"})
 
 
 # ----------------------------------------------------------------------------- Allan
@@ -308,7 +310,7 @@ def _static_record(path, hours=0.5, rate=10.0, seed=3):
 
 
 def test_allan_emit_config_through_the_cli(tmp_path):
-    from strapdown.workflows.navigate import integration_config, load_navigate_config
+    from strapdown.workflows.navigate_config import integration_config, load_navigate_config
     src = _static_record(tmp_path / "static.csv")
     out = tmp_path / "noise.toml"
     res = CliRunner().invoke(app, ["allan", str(src), "--emit-config", str(out), "--json"])
@@ -324,7 +326,7 @@ def test_allan_emit_config_through_the_cli(tmp_path):
     for white, rw, b in ((cfg.arw, cfg.gyro_bias_instability, DEG_H),
                          (cfg.vrw, cfg.accel_bias_instability, MG)):
         T = np.logspace(0, 2.5, 20)
-        assert np.all(np.sqrt(sn.filter_allan_variance(T, white, rw)) >= 0.5 * FLICKER_FLOOR * b)
+        assert np.all(np.sqrt(filter_allan_variance(T, white, rw)) >= 0.5 * FLICKER_FLOOR * b)
     text = CliRunner().invoke(app, ["allan", str(src), "--emit-config", str(tmp_path / "n2.toml")])
     assert text.exit_code == 0 and "filter noise" in text.output
     bad = CliRunner().invoke(app, ["allan", str(src), "--emit-config",

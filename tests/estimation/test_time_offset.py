@@ -7,7 +7,8 @@ import pytest
 from strapdown.estimation.time_offset import estimate_time_offset
 from strapdown.imu import ImuModel, TriadErrors
 from strapdown.motion.aiding import simulate_gnss
-from strapdown.motion.profile import Accelerate, Cruise, Hold, Profile, Start, Turn
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Accelerate, Cruise, Hold, Start, Turn
 
 D = math.radians
 RATE = 100.0

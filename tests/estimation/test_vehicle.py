@@ -6,7 +6,8 @@ import pytest
 
 from strapdown import rotation as rot
 from strapdown.estimation.vehicle import body_velocity, estimate_mounting
-from strapdown.motion.profile import Accelerate, Cruise, Hold, Profile, Start, Turn
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Accelerate, Cruise, Hold, Start, Turn
 
 
 def test_mounting_of_a_rotated_imu_is_recovered():

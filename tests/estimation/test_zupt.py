@@ -7,7 +7,8 @@ import pytest
 from strapdown.errors import InputError
 from strapdown.estimation.zupt import detect_standstill, shoe_statistic, standstill_epochs
 from strapdown.imu import ImuModel, TriadErrors
-from strapdown.motion.profile import Accelerate, Hold, Profile, Start, Turn
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Accelerate, Hold, Start, Turn
 
 RATE = 100.0
 ARW, VRW = math.radians(0.15) / 60, 0.07 / 60

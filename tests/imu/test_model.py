@@ -1,28 +1,18 @@
 """Tests of strapdown.imu.model against closed forms and statistics (seeded)."""
 from __future__ import annotations
 
-import json
 import math
-import tomllib
 
 import numpy as np
 import pytest
-from scipy import integrate, optimize, signal
+from scipy import signal
 
 import strapdown.imu.model as imu_model
-from strapdown.config import ConfigError
-from strapdown.analysis.allan import allan_deviation
-from strapdown.imu import (
-    FLICKER_FLOOR,
-    FLICKER_RANGE,
-    GM_ALLAN_PEAK,
-    GM_ALLAN_PEAK_TAU,
-    ImuModel,
-    TransferFunction,
-    TriadErrors,
-    flicker_components,
-    gauss_markov_allan_variance,
-)
+import strapdown.imu.triad_simulation as triad_simulation
+from strapdown.analysis.allan_variance import allan_deviation
+from strapdown.imu.model import ImuModel
+from strapdown.imu.transfer_function import TransferFunction
+from strapdown.imu.triad import TriadErrors
 
 DEG = math.pi / 180.0
 IDEAL = TriadErrors()
@@ -157,38 +147,6 @@ def test_quantization_residual_bounded_by_one_lsb(output):
 
 
 # ------------------------------------------------------------ bandwidth
-def test_thesis_gyro_transfer_function_levels():
-    tf = TransferFunction.thesis_gyro()
-    f = np.linspace(0.01, 200.0, 400_001)
-    mag = np.abs(signal.freqs(tf.num, tf.den, worN=2 * np.pi * f)[1])
-    np.testing.assert_allclose(mag.max(), 1.3, atol=1e-5)
-    h40 = abs(signal.freqs(tf.num, tf.den, worN=[2 * np.pi * 40.0])[1][0])
-    np.testing.assert_allclose(h40, 0.707, atol=5e-4)
-    np.testing.assert_allclose(h40, math.sqrt(0.5), rtol=1e-9)
-    # it is the product of a second-order oscillatory link and a correcting link
-    poles = np.roots(tf.den)
-    assert np.sum(np.abs(poles.imag) > 1e-6) == 2 and np.all(poles.real < 0)
-    assert len(np.roots(tf.num)) == 1
-    np.testing.assert_allclose(tf.num[-1] / tf.den[-1], 1.0, rtol=1e-12)  # unit static gain
-
-
-@pytest.mark.parametrize("rate", [1000.0, 2000.0])
-def test_discrete_filter_matches_continuous(rate):
-    tf = TransferFunction.thesis_gyro()
-    b, a = tf.discretize(rate)
-    f = np.array([1.0, 10.0, 40.0, 100.0])
-    hc = signal.freqs(tf.num, tf.den, worN=2 * np.pi * f)[1]
-    hd = signal.freqz(b, a, worN=f, fs=rate)[1]
-    # bilinear with prewarping at 40 Hz: exact at 40 Hz, frequency-warped elsewhere
-    np.testing.assert_allclose(hd[2], hc[2], rtol=1e-9)
-    c = 2 * np.pi * 40 / (2 * rate * np.tan(np.pi * 40 / rate))
-    f_warp = c * rate / np.pi * np.tan(np.pi * f / rate)
-    np.testing.assert_allclose(hd, signal.freqs(tf.num, tf.den, worN=2 * np.pi * f_warp)[1],
-                               rtol=1e-9)
-    tol = 3.0 * np.abs(f_warp - f) / f + 1e-9  # gain/phase error from the warping
-    assert np.all(np.abs(hd - hc) / np.abs(hc) <= tol)
-    assert np.max(np.abs(hd - hc) / np.abs(hc)) < (0.03 if rate >= 2000 else 0.05)
-    np.testing.assert_allclose(np.angle(hd), np.angle(hc), atol=0.03)
 
 
 @pytest.mark.parametrize("f0", [1.0, 10.0, 40.0, 100.0])
@@ -212,17 +170,6 @@ def test_bandwidth_applied_by_model(f0):
     hc = signal.freqs(tf.num, tf.den, worN=[2 * np.pi * f0])[1][0]
     np.testing.assert_allclose(h_meas, hd, rtol=1e-6, atol=1e-9)
     assert abs(h_meas - hc) / abs(hc) < 0.03
-
-
-def test_butterworth_and_configured_transfer_function():
-    tf = TransferFunction.butterworth(262.0, 2)
-    h = abs(tf.response(262.0)[0])
-    np.testing.assert_allclose(h, math.sqrt(0.5), rtol=1e-9)
-    b, a = tf.discretize(2000.0)
-    np.testing.assert_allclose(abs(signal.freqz(b, a, worN=[262.0], fs=2000.0)[1][0]),
-                               math.sqrt(0.5), rtol=1e-9)
-    with pytest.raises(ValueError, match="stable"):
-        TransferFunction((1.0,), (1.0, -1.0))
 
 
 # ------------------------------------------------------------ deterministic errors
@@ -356,6 +303,7 @@ def test_reproducible_and_seed_dependent(monkeypatch):
     assert not np.array_equal(o1[0], o3[0]) and not np.array_equal(o1[1], o3[1])
     # the chunk size does not change the result; a shorter run is a prefix
     monkeypatch.setattr(imu_model, "CHUNK", 1000)
+    monkeypatch.setattr(triad_simulation, "CHUNK", 1000)
     o4 = model.apply(None, g, a, "increments", rng=np.random.default_rng(42))
     assert np.array_equal(o1[0], o4[0]) and np.array_equal(o1[1], o4[1])
     o5 = model.apply(None, g[:3000], a[:3000], "increments", rng=np.random.default_rng(42))
@@ -384,76 +332,6 @@ def test_switching_a_term_keeps_other_realizations():
 
 
 # ------------------------------------------------------------ Allan relations
-def test_gauss_markov_allan_variance_formula_and_peak():
-    sigma, tau = 1.7, 3.0
-
-    def avar_numeric(T):  # from the autocovariance R(u) = sigma^2 exp(-u/tau)
-        R = lambda u: sigma**2 * math.exp(-u / tau)  # noqa: E731
-        var = 2 / T**2 * integrate.quad(lambda u: (T - u) * R(u), 0, T)[0]
-        cov = 1 / T**2 * integrate.quad(lambda u: min(u, 2 * T - u) * R(u), 0, 2 * T,
-                                        points=[T])[0]
-        return var - cov
-
-    for T in (0.01, 0.5, 3.0, 5.7, 40.0):
-        np.testing.assert_allclose(gauss_markov_allan_variance(T, sigma, tau), avar_numeric(T),
-                                   rtol=1e-7)
-    res = optimize.minimize_scalar(lambda T: -avar_numeric(T), bounds=(0.5 * tau, 5 * tau),
-                                   method="bounded", options={"xatol": 1e-9})
-    np.testing.assert_allclose(res.x / tau, GM_ALLAN_PEAK_TAU, rtol=1e-5)
-    np.testing.assert_allclose(math.sqrt(-res.fun) / sigma, GM_ALLAN_PEAK, rtol=1e-8)
-
-
-def test_bias_instability_gauss_markov_peaks_at_the_flicker_floor():
-    b, tau = 0.5 * DEG / 3600, 100.0
-    triad = TriadErrors.from_bias_instability(b, tau)
-    T = np.linspace(50, 600, 5501)
-    adev = triad.allan_deviation(T)[:, 0]
-    np.testing.assert_allclose(adev.max(), 0.664 * b, rtol=1e-6)
-    np.testing.assert_allclose(T[np.argmax(adev)], GM_ALLAN_PEAK_TAU * tau, atol=0.2)
-    assert triad.flicker_tau.size == 0 and np.all(triad.bias_instability == 0)
-
-
-@pytest.mark.parametrize("t_range", [FLICKER_RANGE, (0.3, 2.0e4)])
-def test_flicker_components_give_a_flat_allan_floor(t_range):
-    b = 0.5 * DEG / 3600
-    tau, unit, flatness = flicker_components(*t_range)
-    lo, hi = t_range
-    assert np.all(np.diff(tau) > 0) and tau[0] <= lo / 3 and tau[-1] >= 3 * hi
-    # 2 per decade: ratio sqrt(10) between neighbours
-    np.testing.assert_allclose(tau[1:] / tau[:-1], math.sqrt(10.0), rtol=1e-9)
-    triad = TriadErrors(bias_instability=b, bias_instability_range=t_range)
-    np.testing.assert_allclose(triad.flicker_tau, tau)
-    np.testing.assert_allclose(triad.flicker_sigma, np.outer(unit, [b, b, b]), rtol=1e-15)
-    T = np.logspace(math.log10(lo), math.log10(hi), 301)
-    # the sum of the components' Allan variances (closed form, checked against the
-    # autocovariance integral above) is the IEEE-952 flicker floor 0.664 B, +-2 %
-    avar = (gauss_markov_allan_variance(T[:, None], b * unit[None, :], tau[None, :])).sum(axis=1)
-    assert np.max(np.abs(np.sqrt(avar) / (0.664 * b) - 1)) < 0.02
-    assert np.max(np.abs(np.sqrt(avar) / (0.664 * b) - 1)) < 1e-3  # what is achieved
-    assert flatness < 1e-3 and FLICKER_FLOOR == 0.664
-    np.testing.assert_allclose(triad.allan_deviation(T), np.sqrt(avar)[:, None] * [1, 1, 1],
-                               rtol=1e-12)
-    # independent truth: one-sided PSD of the sum of Lorentzians = h_{-1} / f with the flicker
-    # relation sigma_A^2 = 2 ln2 h_{-1} (IEEE 952 Annex C; NIST SP 1065 Table 5)
-    f = np.logspace(math.log10(3.0 / (2 * np.pi * hi)), math.log10(0.3 / (2 * np.pi * lo)), 50)
-    psd = (4 * (b * unit) ** 2 * tau / (1 + (2 * np.pi * f[:, None] * tau) ** 2)).sum(axis=1)
-    h_m1 = (0.664 * b) ** 2 / (2 * math.log(2))
-    np.testing.assert_allclose(psd * f / h_m1, 1.0, atol=0.01)
-    # outside the range the floor falls off (sqrt(T) below, 1/sqrt(T) above)
-    out = np.sqrt(gauss_markov_allan_variance(np.array([[lo / 100], [hi * 100]]), b * unit,
-                                              tau).sum(axis=1))
-    assert np.all(out < 0.5 * 0.664 * b)
-
-
-def test_flicker_parameters_are_checked():
-    for bad in ((1.0, 5.0), (0.0, 10.0), (1.0, math.inf), (3.0,)):
-        with pytest.raises(ValueError, match="bias_instability_range"):
-            TriadErrors(bias_instability=1e-6, bias_instability_range=bad)
-    with pytest.raises(ValueError, match="bias_instability must be >= 0"):
-        TriadErrors(bias_instability=-1e-6)
-    t = TriadErrors.from_bias_instability([1e-6, 2e-6, 0.0], bias_instability_range=(1, 1e3))
-    assert t.bias_instability_range == (1.0, 1e3) and t.flicker_sigma.shape[1] == 3
-    assert np.all(t.flicker_sigma[:, 2] == 0) and np.all(t.gm_sigma == 0)
 
 
 def test_flicker_is_linear_between_nodes():
@@ -494,163 +372,3 @@ def test_simulated_flicker_allan_deviation_matches_theory_within_confidence_inte
     sel = (tau >= 100) & (tau <= 1000)
     measured = np.mean(wide.loc[sel, ["adev_x", "adev_y", "adev_z"]].to_numpy() ** 2)
     np.testing.assert_allclose(math.sqrt(measured / np.mean(theory[sel, 0] ** 2)), 1.0, atol=0.12)
-
-
-# ------------------------------------------------------------ configuration
-TOML = """
-[imu]
-rate = "1000 Hz"
-reference_temperature = 20.0
-[imu.gyro]
-arw = "0.15 deg/sqrt(h)"
-bias_instability = "0.5 deg/h"
-bias_instability_model = "gauss_markov"
-bias_correlation_time = "100 s"
-bias = ["1 deg/h", "-2 deg/h", "0 deg/h"]
-scale_factor = "300 ppm"
-scale_factor_asymmetry = "20 ppm"
-misalignment_alpha = ["10 arcsec", "-5 arcsec", "0 arcsec"]
-misalignment_beta = "1 mrad"
-range = "400 deg/s"
-quantization = "1e-7 rad"
-bandwidth = "40 Hz"
-g_sensitivity = "2 deg/h/g"
-bias_temperature = "0.01 deg/h/°C"
-[imu.accel]
-vrw = "50 ug/sqrt(Hz)"
-bias_gm_driving = "1e-5 m/s^2/sqrt(s)"
-bias_correlation_time = "inf"
-bias_turn_on = "0.75 mg"
-range = "10 g"
-scale_factor_temperature = "10 ppm/K"
-lever_arms = [["1 cm", "0 cm", "0 cm"], ["0 cm", "2 cm", "0 cm"], ["0 m", "0 m", "0.5 cm"]]
-transfer_function = { num = [1.0], den = [0.001, 1.0] }
-"""
-
-
-def test_from_config_converts_catalogue_units():
-    table = tomllib.loads(TOML)["imu"]
-    m = ImuModel.from_config(table, source="run.toml")
-    assert m.rate == 1000.0 and m.reference_temperature == 20.0
-    g, a = m.gyro, m.accel
-    np.testing.assert_allclose(g.white_noise, 0.15 * DEG / 60, rtol=1e-12)
-    np.testing.assert_allclose(g.gm_sigma, 0.664 * 0.5 * DEG / 3600 / GM_ALLAN_PEAK, rtol=1e-12)
-    np.testing.assert_allclose(g.gm_tau, 100.0)
-    assert np.all(g.bias_instability == 0) and g.flicker_tau.size == 0
-    np.testing.assert_allclose(g.bias, np.array([1, -2, 0]) * DEG / 3600, rtol=1e-12)
-    np.testing.assert_allclose(g.scale_factor, 3e-4, rtol=1e-12)
-    np.testing.assert_allclose(g.misalignment_alpha, np.array([10, -5, 0]) * DEG / 3600,
-                               rtol=1e-12)
-    np.testing.assert_allclose(g.misalignment_beta, 1e-3, rtol=1e-12)
-    np.testing.assert_allclose(g.measurement_range, 400 * DEG, rtol=1e-12)
-    np.testing.assert_allclose(g.quantization, 1e-7)
-    np.testing.assert_allclose(np.diag(g.g_sensitivity), 2 * DEG / 3600 / 9.80665, rtol=1e-12)
-    np.testing.assert_allclose(g.bias_temperature, 0.01 * DEG / 3600, rtol=1e-12)
-    np.testing.assert_allclose(abs(g.bandwidth.response(40.0)[0]), math.sqrt(0.5), rtol=1e-9)
-    np.testing.assert_allclose(a.white_noise, 50e-6 * 9.80665, rtol=1e-12)
-    assert np.all(np.isinf(a.gm_tau)) and np.all(np.isinf(a.gm_sigma))
-    np.testing.assert_allclose(a.gm_driving, 1e-5)
-    np.testing.assert_allclose(a.bias_turn_on, 0.75e-3 * 9.80665, rtol=1e-12)
-    np.testing.assert_allclose(a.measurement_range, 10 * 9.80665, rtol=1e-12)
-    np.testing.assert_allclose(a.scale_factor_temperature, 1e-5, rtol=1e-12)
-    np.testing.assert_allclose(a.lever_arms, np.diag([0.01, 0.02, 0.005]), rtol=1e-12)
-    assert a.bandwidth.den == (0.001, 1.0)
-    d = m.describe()
-    json.dumps(d, allow_nan=False)
-    assert d["accel"]["gm_tau"] == ["inf", "inf", "inf"]
-    assert d["gyro"]["flicker_tau"] == [] and "flicker_nodes" in d["conventions"]
-    assert d["random_streams"][-2:] == ["gyro.flicker", "accel.flicker"]
-    assert d["gyro"]["units"]["white_noise"] == "rad/sqrt(s)"
-    assert len(d["gyro"]["bandwidth"]["discrete_b"]) == 4
-
-
-@pytest.mark.parametrize("gyro, key, message", [
-    ({"arww": "0.15 deg/sqrt(h)"}, "imu.gyro.arww", "did you mean 'arw'"),
-    ({"bias": "0.5 m"}, "imu.gyro.bias", "wrong dimension"),
-    ({"arw": 0.15}, "imu.gyro.arw", "no unit"),
-    ({"arw": "0.15"}, "imu.gyro.arw", "no unit"),
-    ({"misalignment_alpha": ["1 arcsec", "2 m", "0 arcsec"]}, "imu.gyro.misalignment_alpha[1]",
-     "wrong dimension"),
-    ({"misalignment_alpha": ["1 arcsec", "2 arcsec"]}, "imu.gyro.misalignment_alpha",
-     "array of 3"),
-    ({"bias_instability": "1 deg/h", "bias_instability_model": "gauss_markov"},
-     "imu.gyro.bias_correlation_time", "missing"),
-    ({"bias_instability": "1 deg/h", "bias_instability_model": "gauss_markov",
-      "bias_correlation_time": "inf"}, "imu.gyro.bias_correlation_time", "finite"),
-    ({"bias_instability": "1 deg/h", "bias_correlation_time": "100 s"},
-     "imu.gyro.bias_correlation_time", "no single correlation time"),
-    ({"bias_instability": "1 deg/h", "bias_instability_model": "pink"},
-     "imu.gyro.bias_instability_model", "flicker"),
-    ({"bias_instability": "1 deg/h", "bias_instability_range": ["10 s", "20 s"]},
-     "imu.gyro.bias_instability_range", "at least 10"),
-    ({"bias_instability": "1 deg/h", "bias_instability_range": ["1 s"]},
-     "imu.gyro.bias_instability_range", "array of 2"),
-    ({"bias_instability": "1 deg/h", "bias_instability_range": ["1 s", "1 m"]},
-     "imu.gyro.bias_instability_range[1]", "wrong dimension"),
-    ({"bias_gm_sigma": "1 deg/h", "bias_correlation_time": "1 s",
-      "bias_instability_range": ["1 s", "1e3 s"]}, "imu.gyro.bias_instability_range",
-     "flicker"),
-    ({"bias_instability": "1 deg/h", "bias_gm_sigma": "1 deg/h",
-      "bias_correlation_time": "1 s"}, "imu.gyro.bias_gm_sigma", "only one"),
-    ({"bandwidth": "40 m"}, "imu.gyro.bandwidth", "wrong dimension"),
-    ({"bandwidth": "40 Hz", "resonant_peak": 0.5}, "imu.gyro.resonant_peak", "minimum"),
-    ({"transfer_function": {"num": [1.0], "den": [1.0, -1.0]}}, "imu.gyro.transfer_function",
-     "stable"),
-    ({"range": "-5 deg/s"}, "imu.gyro.range", "> 0"),
-])
-def test_config_errors_name_the_key(gyro, key, message):
-    with pytest.raises(ConfigError, match=message) as info:
-        ImuModel.from_config({"rate": "100 Hz", "gyro": gyro}, source="run.toml")
-    assert info.value.key == key
-    assert "run.toml" in str(info.value)
-
-
-def test_config_top_level_errors():
-    with pytest.raises(ConfigError, match="imu.rate") as info:
-        ImuModel.from_config({"gyro": {"arw": "0.1 deg/sqrt(h)"}})
-    assert info.value.key == "imu.rate"
-    with pytest.raises(ConfigError) as info:
-        ImuModel.from_config({"rate": 100})
-    assert info.value.key == "imu.rate"
-    with pytest.raises(ConfigError, match="lever_arms") as info:
-        ImuModel.from_config({"rate": "100 Hz", "gyro": {"lever_arms": ["1 cm"] * 3}})
-    assert info.value.key == "imu.gyro.lever_arms"
-
-
-def test_from_config_flicker_bias_instability():
-    m = ImuModel.from_config({"rate": "100 Hz", "gyro": {
-        "bias_instability": ["0.5 deg/h", "1 deg/h", "0 deg/h"],
-        "bias_instability_range": ["0.5 s", "2e4 s"]}, "accel": {"bias_instability": "50 ug"}})
-    g, a = m.gyro, m.accel
-    np.testing.assert_allclose(g.bias_instability, np.array([0.5, 1, 0]) * DEG / 3600, rtol=1e-12)
-    assert g.bias_instability_range == (0.5, 2e4) and np.all(g.gm_sigma == 0)
-    np.testing.assert_allclose(g.flicker_tau[0], 0.05, rtol=1e-12)
-    np.testing.assert_allclose(a.bias_instability, 50e-6 * 9.80665, rtol=1e-12)
-    assert a.bias_instability_range == FLICKER_RANGE
-    T = np.array([1.0, 100.0, 1e4])
-    np.testing.assert_allclose(g.allan_deviation(T), 0.664 * np.tile(g.bias_instability, (3, 1)),
-                               rtol=1e-3)
-    d = m.describe()
-    json.dumps(d, allow_nan=False)
-    assert len(d["gyro"]["flicker_tau"]) == len(d["gyro"]["flicker_sigma"]) > 10
-    assert d["gyro"]["units"]["flicker_sigma"] == "rad/s"
-    assert d["gyro"]["bias_instability_range"] == [0.5, 2e4]
-
-
-def test_from_config_accepts_an_already_validated_table():
-    from strapdown.config import validate
-    from strapdown.imu import IMU_SCHEMA
-
-    table = tomllib.loads(TOML)["imu"]
-    checked = validate(table, IMU_SCHEMA, "run.toml", prefix="imu")
-    m1 = ImuModel.from_config(table)
-    m2 = ImuModel.from_config(checked)
-    assert json.dumps(m1.describe()) == json.dumps(m2.describe())
-
-
-def test_benchmark_apply_small():
-    res = imu_model.benchmark_apply(50_000, repeats=1)
-    assert res.samples_per_second > 0 and 0 < res.peak_bytes_per_sample < 300
-    # the full stim300 model has the flicker bias on both triads
-    m = ImuModel.from_preset("stim300")
-    assert m.gyro.flicker_tau.size > 10 and m.accel.flicker_tau.size > 10

@@ -4,11 +4,11 @@
   bytes of the per-row Python formatting, for every kind of double (ties and
   too-close-to-call roundings included), integers and booleans; files read back bit
   for bit; the write stays atomic;
-* reading: the one-pass parse of :class:`strapdown.io._csv.CsvTable` gives the values,
+* reading: the one-pass parse of :class:`strapdown.io._csv_table.CsvTable` gives the values,
   line numbers and messages of the line-by-line reading, and hands over to it for
   every file that is not simple (comments or blank lines among the data, CRLF, BOM,
   quotes, short or long rows, bad cells);
-* quantities: the pint-free conversions of :func:`strapdown.config._quick_quantity`
+* quantities: the pint-free conversions of :func:`strapdown.config.units._quick_quantity`
   are pint's own floats, and the usual configurations never import pint;
 * the navigator's DataFrames are built without copies and equal the concatenated ones.
 """
@@ -22,8 +22,10 @@ import pandas as pd
 import pytest
 
 from strapdown.errors import InputError
-from strapdown.io import _csv
-from strapdown.io._csv import CsvTable, read_csv_columns, write_columns_atomic
+from strapdown.io import _csv_write
+from strapdown.io._csv import read_csv_columns
+from strapdown.io._csv_table import CsvTable
+from strapdown.io._csv_write import write_columns_atomic
 from strapdown.io._csv_fast import _python_digits, render_columns
 from strapdown.io.gnss_csv import read_gnss, write_gnss
 from strapdown.io.imu_csv import ImuData, read_imu, write_imu
@@ -149,7 +151,7 @@ def test_default_choice_of_renderer(tmp_path, monkeypatch):
         return real(columns, *a, **k)
 
     monkeypatch.setattr(fast_module, "render_columns", spy)
-    x = np.linspace(0, 1, _csv.FAST_MIN_ROWS)
+    x = np.linspace(0, 1, _csv_write.FAST_MIN_ROWS)
     write_columns_atomic(["x"], [x], tmp_path / "big.csv")
     write_columns_atomic(["x"], [x[:10]], tmp_path / "small.csv")
     write_columns_atomic(["x"], [x], tmp_path / "g.csv", "%.6g")          # other format
@@ -375,7 +377,7 @@ def test_read_csv_columns_line_numbers_without_full_scan(tmp_path):
 
 # ------------------------------------------------------------------------- units
 def test_quick_units_are_pints_floats():
-    import strapdown.config as config
+    from strapdown.config import units as config
     rng = np.random.default_rng(6)
     values = np.r_[rng.normal(size=40) * 10.0 ** rng.integers(-8, 8, 40), 0.0, 1.0, 5, 50,
                    0.15, 1e-300]
@@ -397,7 +399,8 @@ def test_quick_units_are_pints_floats():
 
 
 def test_quick_units_leave_the_rest_to_pint():
-    from strapdown.config import ConfigError, _quick_quantity, parse_quantity
+    from strapdown.config import ConfigError, parse_quantity
+    from strapdown.config.units import _quick_quantity
     assert _quick_quantity("1/131 deg/s", "rad/s") is None
     assert _quick_quantity("5 m", "s") is None                   # wrong dimension
     assert _quick_quantity("nan s", "s") is None
@@ -468,7 +471,7 @@ def test_navigate_frame_is_the_concatenated_one_without_copies():
 
 
 def test_merge_epochs_is_concat_sort_and_last_duplicate():
-    from strapdown.workflows.navigate import _merge_epochs
+    from strapdown.workflows.navigate_memory import _merge_epochs
     rng = np.random.default_rng(8)
     for _ in range(100):
         tr = np.unique(np.round(rng.uniform(0, 10, rng.integers(0, 30)), 2))

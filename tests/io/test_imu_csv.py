@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from strapdown.errors import InputError
-from strapdown.io import _csv, imu_csv
+from strapdown.io import _csv_table, imu_csv
 from strapdown.io.imu_csv import ImuData, read_imu, write_imu
 
 HEADER = "t,gyro_x,gyro_y,gyro_z,accel_x,accel_y,accel_z"
@@ -150,7 +150,7 @@ def test_allow_gaps_reports_them(tmp_path):
 
 
 def test_chunked_field_count_keeps_line_numbers(tmp_path, monkeypatch):
-    monkeypatch.setattr(_csv, "_CHUNK_LINES", 7)
+    monkeypatch.setattr(_csv_table, "_CHUNK_LINES", 7)
     lines = [HEADER] + [rate_row(k) for k in range(40)]
     lines.insert(12, "# note")
     lines[30] = lines[30] + ",1"                 # index 30 -> line 31

@@ -1,4 +1,4 @@
-"""Unit and kind plausibility of IMU CSV files (strapdown.io.imu_csv.units_problem).
+"""Unit and kind plausibility of IMU CSV files (strapdown.io.plausibility.units_problem).
 
 Truth: a static record in closed form -- specific force (0, 0, -g) [m/s²], Earth rate
 only -- written as rates or increments (dv = f dt), and the same numbers under the

@@ -1,6 +1,8 @@
 """Chunked IMU reading (:mod:`strapdown.io.imu_stream`) against the whole-file reader."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -8,7 +10,7 @@ from strapdown.errors import InputError
 from strapdown.io.imu_csv import ImuData, write_imu
 from strapdown.io.imu_stream import open_imu_stream
 from strapdown.io.load import ImuOptions
-from strapdown.workflows.navigate import read_imu_calibrated
+from strapdown.io.imu_calibrated import read_imu_calibrated
 
 
 def _file(tmp_path, n=5000, kind="increments"):
@@ -89,3 +91,50 @@ def test_first_piece_not_kept_once_served(tmp_path):
             break
     gc.collect()
     assert ref() is None
+
+
+class _StandIn:
+    """A calibration as the readers see it (duck-typed, no TOML): a scale and an offset on
+    rates, a bias times the interval on increments (row 0 unchanged)."""
+
+    bias = np.array([1e-3, -2e-3, 3e-3])
+
+    def correct_rates(self, gyro, accel):
+        return 2.0 * gyro + self.bias, accel - self.bias
+
+    def correct_increments(self, t, gyro, accel):
+        dt = np.r_[0.0, np.diff(t)][:, None]
+        return gyro - self.bias * dt, accel + self.bias * dt
+
+
+@pytest.mark.parametrize("kind", ["increments", "rates"])
+def test_loaded_calibration_applied_per_piece(tmp_path, kind):
+    """The calibration is a loaded object; streamed in pieces (its previous sample
+    prepended) and read whole it gives the correction of the raw record."""
+    p = _file(tmp_path, kind=kind)
+    raw = read_imu_calibrated(p)
+    if kind == "rates":
+        gyro, accel = 2.0 * raw.gyro + _StandIn.bias, raw.accel - _StandIn.bias
+    else:
+        dt = np.r_[0.0, np.diff(raw.t)][:, None]
+        gyro, accel = raw.gyro - _StandIn.bias * dt, raw.accel + _StandIn.bias * dt
+    whole = read_imu_calibrated(p, calibration=_StandIn())
+    s = open_imu_stream(p, None, _StandIn(), prefix=1000, block_bytes=7000)
+    parts = list(s.chunks(997))
+    for got in (whole, ImuData(t=np.concatenate([c.t for c in parts]), kind=kind,
+                               gyro=np.vstack([c.gyro for c in parts]),
+                               accel=np.vstack([c.accel for c in parts]))):
+        np.testing.assert_allclose(got.gyro, gyro, rtol=1e-15, atol=1e-18)
+        np.testing.assert_allclose(got.accel, accel, rtol=1e-15, atol=1e-18)
+
+
+def test_imucal_session_read_whole_with_loaded_calibration(tmp_path):
+    p = tmp_path / "s.csv"
+    p.write_text("n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n"
+                 "0,90,0,0,0,0,9.8\n1,90,0,0,0,0,9.8\n2,90,0,0,0,0,9.8\n")
+    s = open_imu_stream(p, None, _StandIn())
+    c = s.read_all()
+    assert not s.streamed and s.kind == "rates"
+    np.testing.assert_allclose(c.t, np.arange(3) / 102.4)
+    np.testing.assert_allclose(c.gyro, [[math.pi + 1e-3, -2e-3, 3e-3]] * 3)
+    np.testing.assert_allclose(c.accel, [[-1e-3, 2e-3, 9.8 - 3e-3]] * 3)

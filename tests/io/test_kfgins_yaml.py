@@ -9,7 +9,7 @@ import pytest
 
 from strapdown.errors import InputError
 from strapdown.io.kfgins_yaml import translate_kfgins_yaml
-from strapdown.workflows.navigate import integration_config, load_navigate_config
+from strapdown.workflows.navigate_config import integration_config, load_navigate_config
 
 D2R = math.pi / 180.0
 

@@ -150,7 +150,7 @@ def test_save_figure_is_atomic_and_of_its_format(tmp_path):
 
 
 def test_atomic_text_on_a_folder_names_the_target(tmp_path):
-    from strapdown.io._csv import atomic_text
+    from strapdown.io._csv_write import atomic_text
     target = tmp_path / "out.csv"
     target.mkdir()
     with pytest.raises(InputError) as info:
@@ -179,7 +179,7 @@ def test_resume_refuses_a_foreign_folder(tmp_path):
 
 # ------------------------------------------------------------------ aiding σ of zero
 def _gnss(**keys):
-    from strapdown.motion.aiding import validate_aiding
+    from strapdown.motion.aiding_config import validate_aiding
     return validate_aiding({"gnss": {"rate": "1 Hz", **keys}}, "sc.toml")
 
 
@@ -225,7 +225,7 @@ def test_one_fix_with_velocity_is_a_track_of_one_epoch():
 # ------------------------------------------------------------------ datasheet white noise
 @pytest.mark.parametrize("key", ["arw", "vrw"])
 def test_datasheet_white_noise_of_zero_is_refused(key):
-    from strapdown.estimation.sensor_noise import noise_from_datasheet
+    from strapdown.estimation.sensor_noise_datasheet import noise_from_datasheet
     table = {"arw": "0.15 deg/sqrt(h)", "vrw": "0.07 m/s/sqrt(h)", key: "0 " + (
         "deg/sqrt(h)" if key == "arw" else "m/s/sqrt(h)")}
     with pytest.raises(ConfigError) as info:

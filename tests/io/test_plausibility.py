@@ -1,5 +1,6 @@
 """Tests of strapdown.io.plausibility: whole-input checks (GNSS frame, --init against the
-fixes, output paths, IMU units for any format) and their use in the workflows.
+fixes, IMU units for any format), of the output-is-an-input check of strapdown.io.atomic,
+and of their use in the workflows.
 
 Truth: closed-form tracks (constant velocity on a sphere of the mean Earth radius), white
 noise of known σ, exact distances on that sphere; real fixes of ../shared/data shifted
@@ -17,8 +18,9 @@ import pytest
 from strapdown.errors import InputError, OptionError
 from strapdown.io.gnss_csv import write_gnss
 from strapdown.io.imu_csv import ImuData, write_imu
+from strapdown.io.atomic import check_output_not_input
 from strapdown.io.plausibility import (check_gnss_frame, check_imu, check_init_against_gnss,
-                                       check_output_not_input, robust_scatter)
+                                       robust_scatter)
 
 R = 6371008.8
 DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data"
@@ -212,7 +214,7 @@ def test_check_imu_any_format():
 
 
 def test_prepare_gnss_refuses_radians_and_reports_checks(tmp_path):
-    from strapdown.workflows.navigate import prepare_gnss
+    from strapdown.workflows.navigate_gnss import prepare_gnss
     TABLE = {"gnss_sigma_velocity": 0.1}
     g = track()
     g["lat"], g["lon"] = np.radians(g["lat"]), np.radians(g["lon"])

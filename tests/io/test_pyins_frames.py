@@ -11,7 +11,8 @@ from strapdown.errors import InputError
 from strapdown.io.imu_csv import ImuData
 from strapdown.io.pyins_frames import (imu_from_pyins, imu_to_pyins, trajectory_from_pyins,
                                        trajectory_to_pyins)
-from strapdown.motion.profile import Accelerate, Climb, Cruise, Profile, Start, Turn
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Accelerate, Climb, Cruise, Start, Turn
 from strapdown.rotation import mat_from_quat, mat_from_rph
 
 pyins = pytest.importorskip("pyins")

@@ -11,7 +11,8 @@ from strapdown.io.gnss_csv import read_gnss, write_gnss
 from strapdown.io.imu_csv import write_imu
 from strapdown.io.sidecar import INNOVATION_COLUMNS, read_innovations
 from strapdown.motion.aiding import simulate_baro, simulate_gnss
-from strapdown.motion.profile import Accelerate, Cruise, Hold, Profile, Start
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Accelerate, Cruise, Hold, Start
 
 CONFIG = """
 [integration]

@@ -6,8 +6,9 @@ import pandas as pd
 import pytest
 
 from strapdown.errors import InputError
-from strapdown.io import _csv
-from strapdown.io._csv import read_csv_columns, write_csv_atomic
+from strapdown.io import _csv_write
+from strapdown.io._csv import read_csv_columns
+from strapdown.io._csv_write import write_csv_atomic
 from strapdown.io.trajectory_csv import (TRAJECTORY_COLUMNS, parse_init, read_trajectory,
                                          write_trajectory)
 
@@ -111,7 +112,7 @@ def test_exception_keeps_old_file_untouched(tmp_path, monkeypatch):
     def boom(fd):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(_csv.os, "fsync", boom)
+    monkeypatch.setattr(_csv_write.os, "fsync", boom)
     with pytest.raises(KeyboardInterrupt):
         write_trajectory(make_trajectory(3), path)
     monkeypatch.undo()
@@ -125,7 +126,7 @@ def test_failed_rename_removes_temp(tmp_path, monkeypatch):
     def fail(src, dst):
         raise OSError("rename failed")
 
-    monkeypatch.setattr(_csv.os, "replace", fail)
+    monkeypatch.setattr(_csv_write.os, "replace", fail)
     # the failure names the target the user asked for, never the temporary file
     with pytest.raises(InputError, match=r"traj\.csv: cannot write the file: rename failed"):
         write_trajectory(make_trajectory(3), path)

@@ -1,4 +1,5 @@
-"""Tests of strapdown.motion.aiding: simulated GNSS, radar, baro and odometer measurements.
+"""Tests of strapdown.motion.aiding: simulated GNSS, radar, baro and odometer measurements
+(the configuration tables are tested in test_aiding_config.py).
 
 Truth comes from the closed-form motions; errors are measured with independent
 geometry (ECEF differences rotated to NED), never with the simulator's own helpers.
@@ -10,9 +11,10 @@ import pandas as pd
 import pytest
 
 from strapdown import earth
-from strapdown.config import ConfigError, load_config
+from strapdown.config import ConfigError
 from strapdown.errors import InputError
 from strapdown.motion import aiding
+from strapdown.motion.aiding_config import SENSORS, validate_aiding
 from strapdown.motion.analytic import ConstantTurn, Stationary
 
 LAT, LON, ALT = 45.0, 10.0, 100.0
@@ -40,7 +42,7 @@ def quiet(**extra):
 
 # ----------------------------------------------------------------------------- GNSS noise
 def test_gnss_white_noise_sigma_matches_configuration():
-    cfg = aiding.validate_aiding({"gnss": {
+    cfg = validate_aiding({"gnss": {
         "rate": "1 Hz", "sigma_horizontal": "2 m", "sigma_vertical": "4 m",
         "sigma_velocity": "0.05 m/s", "sigma_velocity_vertical": "0.1 m/s"}})["gnss"]
     fix = aiding.simulate_gnss(stationary_truth(20000.0), cfg, np.random.default_rng(1))
@@ -197,7 +199,7 @@ def test_jumps_are_cumulative_steps():
 def test_reproducible_with_the_same_seed():
     truth = ConstantTurn.from_radius(math.radians(LAT), math.radians(LON), ALT, 10.0,
                                      100.0).trajectory(np.arange(0.0, 100.0001, 0.1))
-    cfg = aiding.validate_aiding({
+    cfg = validate_aiding({
         "gnss": {"rate": "2 Hz", "outliers": {"probability": 0.1, "magnitude": "30 m"},
                  "gauss_markov": {"sigma_horizontal": "1 m", "tau": "30 s"},
                  "lever_arm": ["0.5 m", "0 m", "-1 m"], "latency": "50 ms"},
@@ -217,10 +219,10 @@ def test_reproducible_with_the_same_seed():
     pd.testing.assert_frame_equal(only["gnss"], a["gnss"], check_exact=True)
     # or one generator per sensor
     streams = {s: np.random.default_rng(ss)
-               for s, ss in zip(aiding.SENSORS, np.random.SeedSequence(7).spawn(4))}
+               for s, ss in zip(SENSORS, np.random.SeedSequence(7).spawn(4))}
     d = aiding.simulate_aiding(truth, cfg, streams)
     again = {s: np.random.default_rng(ss)
-             for s, ss in zip(aiding.SENSORS, np.random.SeedSequence(7).spawn(4))}
+             for s, ss in zip(SENSORS, np.random.SeedSequence(7).spawn(4))}
     e = aiding.simulate_aiding(truth, {"baro": cfg["baro"]}, {"baro": again["baro"]})
     pd.testing.assert_frame_equal(d["baro"], e["baro"], check_exact=True)
     with pytest.raises(TypeError, match="gnss"):
@@ -327,93 +329,6 @@ def test_odometer_scale_factor_noise_and_rest():
     assert len(still) == 1001 and np.all(still["speed"].to_numpy() == 0.0)
 
 
-# ----------------------------------------------------------------------------- config
-EXAMPLE_TOML = """
-[gnss]
-rate = "1 Hz"
-sigma_horizontal = "2 m"
-sigma_vertical = "4 m"
-sigma_velocity = "0.05 m/s"
-lever_arm = ["0.5 m", "0 m", "-1 m"]
-latency = "50 ms"
-outages = [["100 s", "160 s"]]
-outliers = {probability = 0.01, magnitude = "30 m"}
-gauss_markov = {sigma_horizontal = "1 m", sigma_vertical = "2 m", tau = "5 min"}
-jumps = [{t = "400 s", offset = ["5 m", "0 m", "0 m"]}]
-
-[radar]
-rate = "0.2 Hz"
-station = {lat = "45.01 deg", lon = "10 deg", alt = "120 m"}
-sigma_bearing = "6 arcmin"
-
-[baro]
-rate = "10 Hz"
-bias = "3 m"
-gauss_markov = {sigma = "1 m", tau = "600 s"}
-
-[odometer]
-rate = "10 Hz"
-scale_factor = "0.5 %"
-"""
-
-
-def test_example_configuration_converts_units(tmp_path):
-    path = tmp_path / "aiding.toml"
-    path.write_text(EXAMPLE_TOML)
-    cfg = load_config(path, aiding.AIDING_SCHEMA)
-    assert aiding.check_aiding(cfg) == ["gnss", "radar", "baro", "odometer"]
-    g = cfg["gnss"]
-    assert g["rate"] == 1.0 and g["latency"] == pytest.approx(0.05)
-    assert g["lever_arm"] == (0.5, 0.0, -1.0)
-    assert g["outages"] == [(100.0, 160.0)]
-    assert g["outliers"]["magnitude"] == 30.0 and g["outliers"]["probability"] == 0.01
-    assert g["gauss_markov"]["tau"] == pytest.approx(300.0)
-    assert g["jumps"][0]["offset"] == (5.0, 0.0, 0.0)
-    assert cfg["radar"]["station"]["lat"] == pytest.approx(math.radians(45.01))
-    assert cfg["radar"]["sigma_bearing"] == pytest.approx(math.radians(0.1))
-    assert cfg["odometer"]["scale_factor"] == pytest.approx(0.005)
-    assert aiding.validate_aiding({}) == {s: aiding.aiding_defaults(s) for s in aiding.SENSORS}
-    assert aiding.check_aiding(aiding.validate_aiding({})) == []
-
-
-@pytest.mark.parametrize("table, key, match", [
-    ({"gnss": {"rate": "1 Hz", "sigma_horizntal": "2 m"}}, "gnss.sigma_horizntal",
-     "did you mean 'sigma_horizontal'"),
-    ({"gnss": {"rate": "1 Hz", "sigma_horizontal": 2}}, "gnss.sigma_horizontal", "no unit"),
-    ({"gnss": {"rate": "1 Hz", "latency": "5 m"}}, "gnss.latency", "wrong dimension"),
-    ({"gnss": {"rate": "1 s"}}, "gnss.rate", "wrong dimension"),
-    ({"gnss": {"rate": "1 Hz", "outliers": {"magnitude": "30 m/s"}}},
-     "gnss.outliers.magnitude", "wrong dimension"),
-    ({"gnss": {"rate": "1 Hz", "lever_arm": ["1 m", "0 m"]}}, "gnss.lever_arm", "3 elements"),
-    ({"gnss": {"rate": "1 Hz", "outages": [["100 s", "50 s"]]}}, "gnss.outages[0]",
-     "ends before"),
-    ({"gnss": {"rate": "1 Hz", "outages": [["100 s", 50]]}}, "gnss.outages[0][1]", "no unit"),
-    ({"gnss": {"sigma_horizontal": "3 m"}}, "gnss.rate", "no rate"),
-    ({"baro": {}}, "baro.rate", "no rate"),
-    ({"gnss": {"rate": "0 Hz"}}, "gnss.rate", "> 0"),
-    ({"gnss": {"rate": "1 Hz", "time_tag": "arrival"}}, "gnss.time_tag", "invalid choice"),
-    ({"radar": {"rate": "1 Hz"}}, "radar.station.lat", "station"),
-    ({"baro": {"rate": "1 Hz", "gauss_markov": {"sigma": "1 m", "tau": "0 s"}}},
-     "baro.gauss_markov.tau", "> 0"),
-    ({"odometer": {"rate": "1 Hz", "scale_factor": "1 m"}}, "odometer.scale_factor",
-     "wrong dimension"),
-    ({"lidar": {"rate": "1 Hz"}}, "lidar", "unknown key"),
-])
-def test_config_errors_name_the_key(table, key, match):
-    with pytest.raises(ConfigError, match=match) as info:
-        aiding.validate_aiding(table, "sim.toml")
-    assert info.value.key == key
-    assert f"key '{key}'" in str(info.value) and str(info.value).startswith("sim.toml")
-
-
-def test_config_error_from_file_names_the_line(tmp_path):
-    path = tmp_path / "bad.toml"
-    path.write_text('[gnss]\nrate = "1 Hz"\n\nlatency = "50 m"\n')
-    with pytest.raises(ConfigError) as info:
-        load_config(path, aiding.AIDING_SCHEMA)
-    assert "line 4" in str(info.value) and "gnss.latency" in str(info.value)
-
-
 def test_python_parameters_unknown_key_and_missing_rate():
     with pytest.raises(ConfigError, match="unknown key") as info:
         aiding.simulate_gnss(stationary_truth(10.0), {"rate": 1.0, "sigma": 2.0},
@@ -447,7 +362,7 @@ def test_differenced_velocity_sigma_and_correlation_on_stationary_truth():
     the velocity error equals the central difference of the position error (independent
     geometry: ECEF differences of the fixes rotated to NED)."""
     rate, sp, sd = 20.0, 0.02, 0.04
-    cfg = aiding.validate_aiding({"gnss": {
+    cfg = validate_aiding({"gnss": {
         "rate": "20 Hz", "sigma_horizontal": "2 cm", "sigma_vertical": "4 cm",
         "velocity": "differenced"}})["gnss"]
     assert cfg["velocity"] == "differenced"
@@ -495,7 +410,7 @@ def test_differenced_velocity_gauss_markov_sigma_and_bad_values():
     assert fix["sigma_vn"].iloc[3] == pytest.approx(expected, rel=1e-12)
     assert fix["sigma_vd"].iloc[3] == 0.0
     with pytest.raises(ConfigError, match="velocity"):
-        aiding.validate_aiding({"gnss": {"rate": "1 Hz", "velocity": "doppler"}})
+        validate_aiding({"gnss": {"rate": "1 Hz", "velocity": "doppler"}})
     with pytest.raises(ConfigError, match="no neighbouring fix"):
         aiding.simulate_gnss(stationary_truth(10.0),
                              quiet(velocity="differenced", outages=[[0.0, 4.5], [5.5, 10.0]]),

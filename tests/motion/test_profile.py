@@ -14,16 +14,18 @@ from scipy.spatial.transform import Rotation
 
 from strapdown import earth, rotation
 from strapdown.analysis.metrics import error_summary, trajectory_errors
-from strapdown.config import G0, ConfigError
+from strapdown.config import ConfigError
+from strapdown.config.units import G0
 from strapdown.errors import InputError
 from strapdown.mechanization.navigator import NavigatorConfig, navigate
 from strapdown.motion import _profile_kernels as pk
-from strapdown.motion import profile as P
-from strapdown.motion.analytic import INCREMENT_COLUMNS, RATE_COLUMNS, TRAJECTORY_COLUMNS
-from strapdown.motion.analytic import AnalyticMotion
-from strapdown.motion.profile import (Accelerate, Climb, ConingVibration, Cruise, Descend, Hold,
-                                      Pitch, Profile, Roll, ScullingVibration, Start, Turn,
-                                      Vibration, Waypoints, load_profile)
+from strapdown.motion import profile_model as PM
+from strapdown.motion.analytic_motion import AnalyticMotion
+from strapdown.motion.columns import INCREMENT_COLUMNS, RATE_COLUMNS, TRAJECTORY_COLUMNS
+from strapdown.motion.profile import Profile, load_profile
+from strapdown.motion.segments import (Accelerate, Climb, ConingVibration, Cruise, Descend, Hold,
+                                       Pitch, Roll, ScullingVibration, Start, Turn, Vibration,
+                                       Waypoints)
 
 D = math.radians
 START = Start.from_deg(45.0, 7.0, 300.0, 0.0, 90.0)
@@ -371,11 +373,11 @@ def test_quadrature_rule_converged():
         ref = np.empty_like(auto)
         m = prof._model
         n = np.full(len(m.pt) - 1, 8)
-        pk.increments(t, ref, *m.arrays, *m.cells, n, 4 * np.ones_like(n), P._GLX, P._GLW,
+        pk.increments(t, ref, *m.arrays, *m.cells, n, 4 * np.ones_like(n), PM._GLX, PM._GLW,
                       pk.GRAV_SOMIGLIANA)
         np.testing.assert_allclose(auto, ref, atol=1e-15)
         # fewer nodes than the rule would not do: the rule is not wastefully large
-        rn, _ = P._rules(m.bw, 1.0 / rate)
+        rn, _ = PM._rules(m.bw, 1.0 / rate)
         assert rn.min() >= 2 and rn.max() == 8
 
 

@@ -1,9 +1,10 @@
 """Tests of the fast synthesis path (what users run: a scenario's flight through
 :meth:`Profile.from_config`, :meth:`Profile.imu_increments`, :meth:`Profile.trajectory`,
-:meth:`Profile.imu_rates`) and of :func:`benchmark_synthesis`: the output equals that
+:meth:`Profile.imu_rates`): the output equals that
 of the code before the fast path (literal values below) and of the reference forms
 (full Chebyshev sums, the ECEF-form quadrature, numpy formulas) to round-off; the
-kernels do not depend on the order of the times; the benchmark times the scenario."""
+kernels do not depend on the order of the times. The benchmark is tested in
+test_profile_benchmark.py."""
 from __future__ import annotations
 
 import math
@@ -14,10 +15,12 @@ import numpy as np
 import pytest
 
 from strapdown.motion import _profile_kernels as pk
-from strapdown.motion import profile as P
-from strapdown.motion.analytic import (INCREMENT_COLUMNS, RATE_COLUMNS, TRAJECTORY_COLUMNS,
-                                       ConstantTurn, Stationary)
+from strapdown.motion import profile_model as PM
+from strapdown.motion.analytic import ConstantTurn, Stationary
+from strapdown.motion.analytic_motion import AnalyticMotion
+from strapdown.motion.columns import INCREMENT_COLUMNS, RATE_COLUMNS, TRAJECTORY_COLUMNS
 from strapdown.motion.profile import Profile
+from strapdown.motion.segments import ConingVibration, Cruise, Start, Turn
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "examples" / "scenarios"
 
@@ -213,7 +216,7 @@ def test_trajectory_equals_numpy_formulas(short):
     prof, t = short
     k = prof.kinematics(t)
     roll, pitch, yaw = (k[c].to_numpy() for c in ("roll", "pitch", "yaw"))
-    yaw = yaw - prof._model.psi_off[P.pk_find(prof._model.pt, t)]    # the state's yaw
+    yaw = yaw - prof._model.psi_off[PM.pk_find(prof._model.pt, t)]    # the state's yaw
     sr, cr = np.sin(0.5 * roll), np.cos(0.5 * roll)
     sp, cp = np.sin(0.5 * pitch), np.cos(0.5 * pitch)
     sy, cy = np.sin(0.5 * yaw), np.cos(0.5 * yaw)
@@ -236,10 +239,10 @@ def test_trimmed_chebyshev_sums_change_nothing(short):
     # the dropped coefficients are (almost all exactly) zero or far below an ulp
     drop = np.abs(m.cc) * (np.arange(m.cc.shape[2]) >= m.cn[:, :, None])
     scale = np.maximum(np.abs(m.cs), 1.0)
-    assert (drop.sum(axis=2) <= P._CHEB_TRIM * scale).all()
-    rn, rm = P._rules(m.bw, 0.01)
+    assert (drop.sum(axis=2) <= PM._CHEB_TRIM * scale).all()
+    rn, rm = PM._rules(m.bw, 0.01)
     ref = np.empty((t.size, 6))
-    pk.increments(t, ref, *m.arrays, m.ct, m.cs, m.cc, full, rn, rm, P._GLX, P._GLW,
+    pk.increments(t, ref, *m.arrays, m.ct, m.cs, m.cc, full, rn, rm, PM._GLX, PM._GLW,
                   pk.GRAV_SOMIGLIANA)
     assert _vector_error(prof.imu_increments(t).to_numpy()[1:], ref[1:]) < 1e-15
 
@@ -261,7 +264,7 @@ def test_rates_frame_and_ecef_form(short):
     prof, t = short
     rates = prof.imu_rates(t[::7])
     assert list(rates.columns) == RATE_COLUMNS
-    w, f = P.AnalyticMotion._rates(prof, t[::7], "somigliana")
+    w, f = AnalyticMotion._rates(prof, t[::7], "somigliana")
     assert _vector_error(rates.to_numpy(), np.hstack([w, f])) < 1e-14
 
 
@@ -288,10 +291,10 @@ def test_sincos_near():
 
 
 def test_scratch_memo_and_piece_record():
-    prof = Profile(P.Start.from_deg(45.0, 7.0, 300.0, 50.0, 0.0),
-                   [P.Turn(angle=math.radians(90.0), rate=math.radians(3.0)),
-                    P.Cruise(duration=5.0, coning=P.ConingVibration(amplitude=1e-3,
-                                                                    frequency=3.0))])
+    prof = Profile(Start.from_deg(45.0, 7.0, 300.0, 50.0, 0.0),
+                   [Turn(angle=math.radians(90.0), rate=math.radians(3.0)),
+                    Cruise(duration=5.0, coning=ConingVibration(amplitude=1e-3,
+                                                                frequency=3.0))])
     t = np.linspace(prof.t_start, prof.t_end, 3001)
     # one scratch for all the times (memo and record reused) versus a fresh one each
     m = prof._model
@@ -328,33 +331,3 @@ def test_rotation_in_place_has_a_fixed_position():
     inc = turn.imu_increments(t).to_numpy()
     quad = turn.imu_increments(t, method="quadrature").to_numpy()
     assert _vector_error(inc[1:], quad[1:]) < 1e-14
-
-
-# --------------------------------------------------------------------------------------
-# the benchmark times the user's path
-# --------------------------------------------------------------------------------------
-def test_benchmark_scenario_is_the_shipped_flight():
-    shipped = tomllib.loads((SCENARIOS / "aircraft_flight.toml").read_text(encoding="utf-8"))
-    built_in = tomllib.loads(P.BENCHMARK_SCENARIO)
-    assert built_in == {"run": shipped["run"], "trajectory": shipped["trajectory"]}
-
-
-def test_benchmark_synthesis():
-    res = P.benchmark_synthesis(repeats=1)
-    prof, _ = _flight("aircraft_flight")
-    assert res["flight_samples"] == prof.sample_times(100.0).size - 1 == res["samples"]
-    assert res["rate_hz"] == 100.0 and res["flights"] == 1
-    assert res["profile_duration_s"] == prof.duration and res["pieces"] == prof.n_pieces
-    for key in ("samples_per_s", "best_samples_per_s", "cpu_samples_per_s",
-                "trajectory_samples_per_s"):
-        assert res[key] > 1e5, key
-    assert res["peak_bytes_per_sample"] < 80         # times 8 + increments 48 + index view
-    assert len(res["load_average"]["before"]) == 3 and len(res["load_average"]["after"]) == 3
-    # n asks for at least n samples per run: whole flights; another scenario and rate
-    res = P.benchmark_synthesis(100, rate=50.0, repeats=1,
-                                scenario=SCENARIOS / "aircraft_short.toml")
-    prof, _ = _flight("aircraft_short")
-    assert res["samples"] == res["flight_samples"] == prof.sample_times(50.0).size - 1
-    res = P.benchmark_synthesis(res["flight_samples"] + 1, rate=50.0, repeats=1,
-                                scenario=SCENARIOS / "aircraft_short.toml")
-    assert res["flights"] == 2 and res["samples"] == 2 * res["flight_samples"]

@@ -184,7 +184,7 @@ def car_report(car_drive):
 def static_imu(tmp_path_factory):
     """Two minutes of a noisy stationary navigation-grade IMU (increments CSV)."""
     from strapdown.imu import ImuModel
-    from strapdown.imu.model import TriadErrors
+    from strapdown.imu.triad import TriadErrors
     from strapdown.io import write_imu
     from strapdown.motion.analytic import Stationary
 

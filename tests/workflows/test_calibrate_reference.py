@@ -10,10 +10,11 @@ import numpy as np
 import pandas as pd
 from typer.testing import CliRunner
 
-from strapdown.alignment.transfer import offset_imu_increments
+from strapdown.alignment.offset_imu import offset_imu_increments
 from strapdown.calibration.model import load_calibration
 from strapdown.cli import app
-from strapdown.motion.profile import Accelerate, Pitch, Profile, Roll, Start, Turn
+from strapdown.motion.profile import Profile
+from strapdown.motion.segments import Accelerate, Pitch, Roll, Start, Turn
 from strapdown.workflows.calibrate_reference import resample_increments
 
 runner = CliRunner()

@@ -92,7 +92,7 @@ def test_kfgins_imu_and_gnss_text_round_trip(tmp_path):
 
 def test_kfgins_yaml_to_navigate_settings(tmp_path):
     """A KF-GINS configuration becomes a TOML that navigate loads, and the --init line."""
-    from strapdown.workflows.navigate import load_navigate_config
+    from strapdown.workflows.navigate_config import load_navigate_config
     src = tmp_path / "kf-gins.yaml"
     src.write_text("imupath: imu.txt\ngnsspath: gnss.txt\noutputpath: .\nimudatalen: 7\n"
                    "imudatarate: 200\nstarttime: 456300\nendtime: -1\n"

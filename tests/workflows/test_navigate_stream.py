@@ -17,9 +17,14 @@ from strapdown.estimation.integration import integrate
 from strapdown.io.gnss_csv import write_gnss
 from strapdown.io.imu_csv import ImuData, write_imu
 from strapdown.io.save import write_solution
+from strapdown.io.trajectory_csv import parse_init
 from strapdown.mechanization.navigator import (Navigator, NavigatorConfig, prepend_initial,
                                                trajectory_with_initial)
 from strapdown.workflows import navigate as nv
+from strapdown.workflows.navigate_aided import GIVEN_ATTITUDE_SIGMA, sidecar_paths
+from strapdown.workflows.navigate_config import data_integration_config, load_navigate_config
+from strapdown.workflows.navigate_gnss import prepare_gnss
+from strapdown.workflows.navigate_memory import _merge_epochs, _run_navigate_aided_memory
 
 LAT, LON, ALT = 45.0, 7.0, 300.0
 INIT = f"{LAT},{LON},{ALT},0,0,0,0,0,30"
@@ -81,7 +86,7 @@ def test_inertial_stream_equals_navigator(tmp_path, small_blocks, kind):
     nv.run_navigate(path, INIT, a, cfg, chunk=997)
     nv.run_navigate(path, INIT, b, cfg, chunk=1 << 20)
     assert a.read_bytes() == b.read_bytes()
-    pva = nv.parse_init(INIT)
+    pva = parse_init(INIT)
     rows = Navigator(pva, cfg, kind).process_arrays(imu.t, imu.gyro, imu.accel)
     ref = tmp_path / "ref.csv"
     write_solution(trajectory_with_initial(pva, imu.t[0], rows), ref)
@@ -127,7 +132,7 @@ def test_decreasing_time_across_a_block_boundary(tmp_path, small_blocks):
 
 def test_aided_stream_equals_integrate(tmp_path, small_blocks):
     imu, path, gnss, gpath = _record(tmp_path, n=4000)
-    table = nv.load_navigate_config(None)[1]
+    table = load_navigate_config(None)[1]
     table.update(gnss_sigma_horizontal=None)
     a, b = tmp_path / "a.csv", tmp_path / "b.csv"
     nv.run_navigate_aided(path, INIT, gpath, a, {}, table, {}, chunk=997)
@@ -137,14 +142,14 @@ def test_aided_stream_equals_integrate(tmp_path, small_blocks):
         assert (tmp_path / f"a_{k}.csv").read_bytes() == (tmp_path / f"b_{k}.csv").read_bytes()
     # the in-memory result, through integrate() on the whole record
     t, dth, dv = imu.increments()
-    g, _ = nv.prepare_gnss(gpath, t[0], t[-1], table)
+    g, _ = prepare_gnss(gpath, t[0], t[-1], table)
     # the settings from the data come from the prefix (here 1000 samples), by design
-    cfg, _ = nv.data_integration_config(t[:1000], dth[:1000], dv[:1000], g, table, {})
+    cfg, _ = data_integration_config(t[:1000], dth[:1000], dv[:1000], g, table, {})
     from dataclasses import replace
-    cfg = replace(cfg, sigma_att=nv.GIVEN_ATTITUDE_SIGMA)
-    pva = nv.parse_init(INIT)
+    cfg = replace(cfg, sigma_att=GIVEN_ATTITUDE_SIGMA)
+    pva = parse_init(INIT)
     res = integrate((t, dth, dv), g, pva, cfg)
-    traj = nv._merge_epochs(prepend_initial(pva, t[0], res.trajectory), res.epochs)
+    traj = _merge_epochs(prepend_initial(pva, t[0], res.trajectory), res.epochs)
     ref = tmp_path / "ref.csv"
     write_solution(traj, ref)
     assert a.read_bytes() == ref.read_bytes()
@@ -156,7 +161,7 @@ def test_integrate_stream_equals_integrate(tmp_path):
     from strapdown.estimation.integration import integrate_stream
     imu, _, gnss, _ = _record(tmp_path, n=4000)
     t, dth, dv = imu.increments()
-    pva = nv.parse_init(INIT)
+    pva = parse_init(INIT)
     ref = integrate((t, dth, dv), gnss, pva)
     rows = []
     pieces = ((t[i:i + 997], dth[i:i + 997], dv[i:i + 997]) for i in range(0, len(t), 997))
@@ -182,7 +187,7 @@ def _aids(tmp_path, imu):
 
 
 def _sidecars(out):
-    return {k: p.read_bytes() for k, p in nv.sidecar_paths(out).items() if p.exists()}
+    return {k: p.read_bytes() for k, p in sidecar_paths(out).items() if p.exists()}
 
 
 @pytest.mark.parametrize("fmt", ["csv", "parquet"])
@@ -200,11 +205,11 @@ def test_aided_baro_odometer_stream_equals_memory(tmp_path, monkeypatch, fmt):
         path = tmp_path / "imu.parquet"
         imu.to_frame().to_parquet(path)
     baro, odo = _aids(tmp_path, imu)
-    table = nv.load_navigate_config(None)[1]
+    table = load_navigate_config(None)[1]
     args = dict(baro_path=baro, odometer_path=odo)
     a, b = tmp_path / "a.csv", tmp_path / "b.csv"
     sa = nv.run_navigate_aided(path, INIT, gpath, a, {}, table, {}, chunk=997, **args)
-    nv._run_navigate_aided_memory(path, INIT, gpath, b, {}, table, {}, **args)
+    _run_navigate_aided_memory(path, INIT, gpath, b, {}, table, {}, **args)
     assert sa["baro_epochs_used"] > 0 and sa["odometer_epochs_used"] > 0
     assert sa["measurements"]["by_type"].keys() >= {"gnss_pos", "baro", "odometer"}
     assert a.read_bytes() == b.read_bytes()
@@ -273,12 +278,12 @@ def test_aided_stream_sidecars_written_as_it_goes(tmp_path, monkeypatch):
         return feed(self, *a)
 
     monkeypatch.setattr(pipeline.IntegrationRun, "feed", watched)
-    table = nv.load_navigate_config(None)[1]
+    table = load_navigate_config(None)[1]
     args = dict(baro_path=baro, odometer_path=odo)
     a, b = tmp_path / "a.csv", tmp_path / "b.csv"
     sa = nv.run_navigate_aided(path, INIT, gpath, a, {}, table, {}, chunk=997, **args)
     n_stream_feeds = len(held)
-    sb = nv._run_navigate_aided_memory(path, INIT, gpath, b, {}, table, {}, **args)
+    sb = _run_navigate_aided_memory(path, INIT, gpath, b, {}, table, {}, **args)
     # ~10 s of data a chunk: at most a chunk's updates (GNSS 1, baro 2, odometer 5 Hz)
     n_upd = sb["measurements"]["accepted"] + sb["measurements"]["rejected"]
     assert n_stream_feeds >= 5 and max(held[:n_stream_feeds]) <= 10 * 8 + 20 < n_upd / 3
@@ -296,7 +301,7 @@ def test_table_stream_equals_write_csv_atomic(tmp_path):
     """Pieces of a frame with a text column, integers, booleans, NaN, -0.0 and
     infinities give the bytes the whole-frame writer (Python ``%.17g`` formatting for
     this few rows) gives; an aborted stream leaves nothing."""
-    from strapdown.io._csv import write_csv_atomic
+    from strapdown.io._csv_write import write_csv_atomic
     from strapdown.io.save_stream import TableStream
     rng = np.random.default_rng(5)
     n = 300
@@ -332,7 +337,8 @@ def test_aided_run_does_not_import_scipy_signal(tmp_path):
     import sys
     imu, path, _, gpath = _record(tmp_path, n=4000)
     code = ("import sys; from strapdown.workflows import navigate as nv; "
-            "t = nv.load_navigate_config(None)[1]; "
+            "from strapdown.workflows.navigate_config import load_navigate_config; "
+            "t = load_navigate_config(None)[1]; "
             f"s = nv.run_navigate_aided({str(path)!r}, {INIT!r}, {str(gpath)!r}, "
             f"{str(tmp_path / 'o.csv')!r}, {{}}, t, {{}}); "
             "print(sorted(m for m in ('scipy.signal', 'scipy.stats', 'scipy.interpolate') "

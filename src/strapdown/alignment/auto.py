@@ -75,7 +75,7 @@ from .. import earth
 from .. import rotation as rot
 from ..errors import AlgorithmError, InputError
 from ..io.trajectory_csv import INIT_FIELDS
-from .analytic import earth_rate_inconsistency, imu_increments, level_from_force
+from .imu_input import earth_rate_inconsistency, imu_increments, level_from_force
 from .inmotion import GnssTrack, gnss_track, level_in_motion, motion_epochs
 
 __all__ = ["static_start", "AutoInit", "AutoInitOptions", "auto_initialize"]

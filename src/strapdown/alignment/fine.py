@@ -53,8 +53,9 @@ from numpy.typing import ArrayLike, NDArray
 from .. import earth
 from .. import rotation as rot
 from ..errors import InputError
-from .analytic import (MAX_GYROCOMPASS_LATITUDE, AlignmentResult, _check_lat, _select,
-                       analytic_alignment, check_stationary, imu_increments)
+from .analytic import MAX_GYROCOMPASS_LATITUDE, AlignmentResult, _check_lat, analytic_alignment
+from .imu_input import _select, imu_increments
+from .stationarity import check_stationary
 
 __all__ = ["fine_alignment", "two_position_increments", "gyrocompass_sigma",
            "time_to_accuracy"]

@@ -102,7 +102,8 @@ import pandas as pd
 from scipy.linalg import expm
 
 from strapdown import earth
-from strapdown.estimation.filters import AdaptiveKalmanFilter, JazwinskiFilter, KalmanFilter
+from strapdown.estimation.adaptive_filters import AdaptiveKalmanFilter, JazwinskiFilter
+from strapdown.estimation.filters import KalmanFilter
 
 __all__ = ["STATE_NAMES", "NoiseModel", "platform_error_model", "precession_measurement_matrix",
            "discretize", "observability", "simulate_errors", "autonomous_compensation_study",

@@ -77,7 +77,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from strapdown import rotation as rot
-from strapdown.imu.model import TransferFunction
+from strapdown.imu.transfer_function import TransferFunction
 from strapdown.mechanization.attitude import integrate_attitude
 
 __all__ = ["ARCSEC", "ARCMIN", "IdealGyro", "BrickWallGyro", "make_gyro", "gyro_gain",

@@ -29,7 +29,7 @@ all cores by default); ``"dask"`` (``distributed.Client(scheduler)`` for an
 address, else a ``LocalCluster`` of ``workers`` single-threaded worker
 processes started and closed here).
 
-Measured throughput (``python -m strapdown.analysis.montecarlo``, the default
+Measured throughput (:func:`benchmark`, ``python benchmarks/montecarlo_throughput.py``: the
 run of :func:`strapdown.workflows.montecarlo.scenario_run` on the shortened demo
 flight, 157 s at 200 Hz, 21 states; busy 2-core machine)::
 
@@ -564,8 +564,8 @@ def _json_default(o: Any):
 
 
 # ----------------------------------------------------------------------------- scaling
-def throughput(n: int, workers: int, executor: str = "processes",
-               run_fn: RunFn | None = None, seed: int = 1) -> dict[str, float]:
+def throughput(n: int, workers: int, executor: str = "processes", *,
+               run_fn: RunFn, seed: int = 1) -> dict[str, float]:
     """Runs per second of an ensemble of ``n`` runs (a measurement, for a benchmark).
 
     Parameters
@@ -578,7 +578,8 @@ def throughput(n: int, workers: int, executor: str = "processes",
         As in :func:`run_montecarlo` (``"dask"``: a LocalCluster started for it,
         whose start-up is excluded from the time: the client is created first).
     run_fn
-        Default: :func:`strapdown.workflows.montecarlo.scenario_run` on the shortened demo.
+        The run function (:func:`run_montecarlo`), e.g.
+        :func:`strapdown.workflows.montecarlo.default_run_fn` (the shortened demo).
     seed
         Ensemble seed.
 
@@ -588,9 +589,6 @@ def throughput(n: int, workers: int, executor: str = "processes",
         ``n``, ``workers``, ``seconds``, ``runs_per_s``, ``seconds_per_run``.
     """
     import tempfile
-    if run_fn is None:
-        from ..workflows.montecarlo import default_run_fn
-        run_fn = default_run_fn()
     with tempfile.TemporaryDirectory() as tmp:
         if executor == "dask":
             distributed = _import_distributed()
@@ -617,18 +615,19 @@ def _warm(run_fn: RunFn) -> None:
     run_fn(np.random.SeedSequence(0))
 
 
-def benchmark(n: int = 8) -> dict[str, Any]:
-    """Throughput serial, 1 and 2 local worker processes and a 2-worker LocalCluster.
+def benchmark(run_fn: RunFn, n: int = 8) -> dict[str, Any]:
+    """Throughput of ``run_fn`` serial, 1 and 2 local worker processes and a 2-worker
+    LocalCluster (``python benchmarks/montecarlo_throughput.py``: the shortened demo).
 
     ``efficiency`` = rate(2 workers) / (2 rate(1 worker)); ``overhead_per_run_s`` =
     per-run time of 1 worker process minus that of the serial (in-process) run
     (pickling, process start-up and JIT compilation spread over the runs).
     """
-    _warm(_default())              # in-process JIT warm-up so that serial is the steady state
-    out = {"serial": throughput(n, 1, "serial"),
-           "processes_1": throughput(n, 1, "processes"),
-           "processes_2": throughput(n, 2, "processes"),
-           "dask_2": throughput(n, 2, "dask")}
+    _warm(run_fn)                  # in-process JIT warm-up so that serial is the steady state
+    out = {"serial": throughput(n, 1, "serial", run_fn=run_fn),
+           "processes_1": throughput(n, 1, "processes", run_fn=run_fn),
+           "processes_2": throughput(n, 2, "processes", run_fn=run_fn),
+           "dask_2": throughput(n, 2, "dask", run_fn=run_fn)}
     out["efficiency_processes"] = out["processes_2"]["runs_per_s"] / (
         2 * out["processes_1"]["runs_per_s"])
     out["efficiency_dask"] = out["dask_2"]["runs_per_s"] / (2 * out["processes_1"]["runs_per_s"])
@@ -636,19 +635,3 @@ def benchmark(n: int = 8) -> dict[str, Any]:
                                  - out["serial"]["seconds_per_run"])
     return out
 
-
-def _default() -> RunFn:
-    from ..workflows.montecarlo import default_run_fn
-    return default_run_fn()
-
-
-if __name__ == "__main__":  # pragma: no cover - the benchmark
-    import sys
-    res = benchmark(int(sys.argv[1]) if len(sys.argv) > 1 else 8)
-    for k in ("serial", "processes_1", "processes_2", "dask_2"):
-        r = res[k]
-        print(f"{k:12s} {r['runs_per_s']:.3f} runs/s ({r['seconds_per_run']:.3f} s/run, "
-              f"n={r['n']})")
-    print(f"parallel efficiency 2 workers: processes {res['efficiency_processes']:.2f}, "
-          f"dask {res['efficiency_dask']:.2f}; overhead per run "
-          f"{res['overhead_per_run_s'] * 1e3:.0f} ms")

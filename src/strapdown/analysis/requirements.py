@@ -78,10 +78,10 @@ from typing import Any, Callable
 import numpy as np
 import pandas as pd
 
-from ..imu.model import TransferFunction
+from ..imu.transfer_function import TransferFunction
 from ..mechanization.attitude import integrate_attitude
 from ..mechanization.coning import N_MAX, coning_coefficients, coning_drift_theory
-from ..motion.analytic import coning_inertial
+from ..motion.inertial_coning import coning_inertial
 from .. import rotation
 
 __all__ = ["Criterion", "MotionClass", "synthesize_requirements", "verify_requirements",

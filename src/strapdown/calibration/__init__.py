@@ -13,9 +13,14 @@
 :mod:`~strapdown.calibration.gyro`
     Gyro triad: rate table (scale factors and cross-coupling), biases and
     g-sensitivity from static positions, full rotations (Ferraris).
+:mod:`~strapdown.calibration.session_segments`
+    Segment files (the imucal format and a generic one) and their validation
+    against the data.
+:mod:`~strapdown.calibration.session_input`
+    The IMU input of a calibration: the imucal session CSV (continuous or
+    annotated with part labels), other IMU files, declared units of raw data.
 :mod:`~strapdown.calibration.session`
-    Segment files (the imucal format and a generic one), their validation, and
-    a whole static + rotation session.
+    A whole static + rotation (or rate-table) session.
 :mod:`~strapdown.calibration.reference`
     Calibration of a used SINS against a reference SINS on the same moving
     vehicle, and the effect of the reference's own errors.
@@ -27,7 +32,8 @@ from strapdown.calibration.model import (PARAMETER_NAMES, ImuCalibration, TriadC
                                          load_calibration, save_calibration)
 from strapdown.calibration.reference import (ObservabilityError, calibrate_against_reference,
                                              reference_error_propagation)
-from strapdown.calibration.session import calibrate_session, read_segments, validate_segments
+from strapdown.calibration.session import calibrate_session
+from strapdown.calibration.session_segments import read_segments, validate_segments
 
 __all__ = ["PARAMETER_NAMES", "ImuCalibration", "TriadCalibration", "load_calibration",
            "save_calibration", "calibrate_accel", "local_gravity", "calibrate_gyro_rate_table",

@@ -44,7 +44,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..config import ConfigError, parse_quantity, read_toml
+from ..config import ConfigError
+from ..config.files import read_toml
+from ..config.units import parse_quantity
 from ..io.atomic import atomic_path
 
 __all__ = ["TriadCalibration", "ImuCalibration", "PARAMETER_NAMES", "load_calibration",

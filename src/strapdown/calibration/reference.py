@@ -290,7 +290,7 @@ class ReferenceCalibration:
     mounting
         Roll, pitch, yaw [rad] of the used axes relative to the reference axes
         (``C_ru = mat_from_rph(*mounting)``, the convention of
-        :func:`strapdown.alignment.transfer.offset_imu_increments`).
+        :func:`strapdown.alignment.offset_imu.offset_imu_increments`).
     mat_ur
         ``C_ur = C_ru^T``.
     lever_arm

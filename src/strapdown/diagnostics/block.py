@@ -41,8 +41,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from strapdown import config as _config
 from strapdown.config import ConfigError, Spec, validate
+from strapdown.config.files import locate, read_toml
 
 __all__ = ["RedundantBlock", "load_block", "PRESETS", "BLOCK_SCHEMA"]
 
@@ -393,14 +393,14 @@ def load_block(path: str | os.PathLike) -> RedundantBlock:
         Naming the file, the line and the key (``block``, ``block.axes`` ...).
     """
     name = os.fspath(path)
-    data, text = _config.read_toml(path)
+    data, text = read_toml(path)
     if "block" not in data:
         raise ConfigError("missing table [block] (preset = \"cone6\" or axes = [[x, y, z], ...])",
                           file=name, key="block")
     try:
         return RedundantBlock.from_table(data["block"], name)
     except ConfigError as exc:
-        located = _config.locate(exc, text)
+        located = locate(exc, text)
         if located is exc:
             raise
         raise located from None

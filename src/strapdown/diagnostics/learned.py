@@ -636,7 +636,8 @@ def _read_header(path: Path) -> dict[str, Any]:
         Unreadable or non-UTF-8 file, invalid JSON, or not a JSON object (naming the
         file and, for a syntax error, the line).
     """
-    from strapdown.config import ConfigError, read_text
+    from strapdown.config import ConfigError
+    from strapdown.config.files import read_text
     text = read_text(path, "a JSON file")
     try:
         doc = json.loads(text)

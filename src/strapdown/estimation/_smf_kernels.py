@@ -1,6 +1,6 @@
 """Numba kernels of :class:`~.fast_set_membership.FastSetMembership` (ellipsoidal set-membership filter).
 
-The filter is the one of :class:`~.filters.SetMembershipFilter` (Schweppe 1968;
+The filter is the one of :class:`~.set_membership.SetMembershipFilter` (Schweppe 1968;
 Fogel & Huang 1982), which stays the readable reference; these kernels compute
 the same steps on small dense arrays without any scipy/numpy dispatch.  The
 state set is the ellipsoid ``E(x, P) = {ξ : (ξ - x)ᵀ P⁻¹ (ξ - x) ≤ 1}``.

@@ -1,7 +1,7 @@
 """Kalman, sequential, adaptive and Jazwinski filters on numba kernels, one interface for all.
 
-The classes of :mod:`.filters` are the readable definition of each filter; the
-wrappers here run the same equations through the kernels of
+The classes of :mod:`.filters` and :mod:`.adaptive_filters` are the readable definition
+of each filter; the wrappers here run the same equations through the kernels of
 :mod:`._filter_kernels` (and :mod:`._integration_kernels` for the plain Kalman
 steps) and give the same results to rounding (the tests hold them to 1e-9
 relative), at a few microseconds per step instead of about a millisecond.
@@ -338,7 +338,7 @@ class FastSequential(FastKalman):
 
 
 class FastAdaptive(FastKalman):
-    """:class:`~.filters.AdaptiveKalmanFilter` (``mode="q"``) on numba kernels.
+    """:class:`~.adaptive_filters.AdaptiveKalmanFilter` (``mode="q"``) on numba kernels.
 
     Per epoch ``j`` (the accepted updates between two predictions)
     ``dx_j = Σ K nu`` and ``dP_j = Σ (P^- - P^+)``; the excess
@@ -398,7 +398,7 @@ class FastAdaptive(FastKalman):
 
 
 class FastJazwinski(FastKalman):
-    """:class:`~.filters.JazwinskiFilter` as the pipeline drives it, on numba kernels.
+    """:class:`~.adaptive_filters.JazwinskiFilter` as the pipeline drives it, on numba kernels.
 
     ``predict(Phi, Q)`` is ``JazwinskiFilter.predict(Phi, I, G)`` with
     ``G = Q^(1/2)`` (eigen square root, negative eigenvalues clipped) and

@@ -1,7 +1,7 @@
 """Compiled ellipsoidal set-membership filter with the interface the integration pipeline drives.
 
 :class:`FastSetMembership` computes exactly the steps of
-:class:`~.filters.SetMembershipFilter` (the readable reference; Schweppe 1968,
+:class:`~.set_membership.SetMembershipFilter` (the readable reference; Schweppe 1968,
 Fogel & Huang 1982) in the numba kernels of :mod:`._smf_kernels`:
 
 - prediction ``x⁻ = Φ x``, ``P⁻ = (1 + 1/p) Φ P Φᵀ + (1 + p) Q`` with the
@@ -60,7 +60,7 @@ def _c64(a) -> np.ndarray:
 
 
 class FastSetMembership:
-    """Ellipsoidal bounded-error filter, compiled (same results as :class:`~.filters.SetMembershipFilter`).
+    """Ellipsoidal bounded-error filter, compiled (same results as :class:`~.set_membership.SetMembershipFilter`).
 
     The state set is ``E(x, P) = {ξ : (ξ - x)ᵀ P⁻¹ (ξ - x) ≤ 1}`` (``P`` a
     shape matrix, not a covariance); see :mod:`._smf_kernels` for the

@@ -23,20 +23,21 @@ How the pipeline configures each filter (``IntegrationConfig.filter``):
 
 - ``"kf"``: :class:`~.filters.KalmanFilter`;
 - ``"sequential"``: :class:`~.filters.SequentialKalmanFilter`, vector gate;
-- ``"adaptive"``: :class:`~.filters.AdaptiveKalmanFilter` ``mode="q"`` with the
+- ``"adaptive"``: :class:`~.adaptive_filters.AdaptiveKalmanFilter` ``mode="q"`` with the
   sliding window ``adaptive_window`` (epochs) or, with ``adaptive_window=0``,
   the growing mean of thesis eq. 3.28;
-- ``"jazwinski"``: :class:`~.filters.JazwinskiFilter` ``significance=1`` with the
+- ``"jazwinski"``: :class:`~.adaptive_filters.JazwinskiFilter` ``significance=1`` with the
   noise-input matrix ``G = Q_k^{1/2}`` and ``Q_0 = I``;
-- ``"set-membership"``: :class:`~.filters.SetMembershipFilter`, trace criterion
+- ``"set-membership"``: :class:`~.set_membership.SetMembershipFilter`, trace criterion
   weighted by the initial σ, bounds ``chi2(p, n)`` times the covariances.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from .filters import (AdaptiveKalmanFilter, JazwinskiFilter, KalmanFilter,
-                      SequentialKalmanFilter, SetMembershipFilter)
+from .adaptive_filters import AdaptiveKalmanFilter, JazwinskiFilter
+from .filters import KalmanFilter, SequentialKalmanFilter
+from .set_membership import SetMembershipFilter
 
 __all__ = ["ENGINES", "make_filter", "ReferenceFilter", "psd_sqrt"]
 

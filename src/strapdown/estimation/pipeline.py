@@ -119,8 +119,8 @@ class IntegrationRun:
         :mod:`.filter_drivers`.
     smf_scale
         ``chi2`` scale of the set-membership bounds (1 for the others).
-    aids
-        ``gnss, baro, odometer, zupt`` frames (or None).
+    gnss, baro, odometer, zupt
+        The aids' frames (or None).
     """
 
     def __init__(self, cfg, t, gyro, accel, pva0, filt, smf_scale: float, gnss=None, baro=None,

@@ -55,8 +55,8 @@ def static_evidence(t: np.ndarray, dtheta: np.ndarray, dv: np.ndarray, t_end: fl
     than :data:`MIN_STATIC`. The white noise is the density that
     :func:`~strapdown.alignment.analytic.check_stationary` estimates from 1 s
     block means (largest axis)."""
-    from ..alignment.analytic import (check_stationary, earth_rate_inconsistency,
-                                      level_from_force, mean_rates)
+    from ..alignment.imu_input import earth_rate_inconsistency, level_from_force, mean_rates
+    from ..alignment.stationarity import check_stationary
     k = int(np.searchsorted(t, t_end, side="right"))
     if k < 3 or float(t[k - 1] - t[0]) < MIN_STATIC - 1e-9:
         return None

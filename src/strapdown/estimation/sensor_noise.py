@@ -13,6 +13,13 @@ the first so that the filter is *consistent* — its σ covers the true errors �
 rather than optimistic. All values are SI; catalogue units appear only in
 :meth:`SensorNoise.to_table` / :meth:`SensorNoise.to_toml`.
 
+This module holds the result (:class:`SensorNoise`), the assumed dynamics
+(:class:`Dynamics`) and the mapping of a sensor model (:func:`noise_from_model`, from
+a preset or a model file: :func:`noise_from_preset`, :func:`noise_from_file`); the
+linear programme of the criterion below is :mod:`.sensor_noise_cover`, the other
+sources are :mod:`.sensor_noise_datasheet` (a data sheet) and :mod:`.sensor_noise_allan`
+(an Allan fit).
+
 The criterion: Allan variance coverage
 --------------------------------------
 The Allan variance ``A(T) = σ_A²(T)`` of a rate error is additive over
@@ -24,7 +31,7 @@ the bias. The filter's own triad model has (IEEE Std 952-1997 Annex C)::
     A_f(T) = N_f² / T + K_f² T / 3                                   (1)
 
 (white noise plus bias random walk). The sensor's is ``A_s(T)``: the exact
-curve of the model (:meth:`~strapdown.imu.model.TriadErrors.allan_deviation`:
+curve of the model (:meth:`~strapdown.imu.triad.TriadErrors.allan_deviation`:
 white ``N²/T``, flicker ``≈ (0.664 B)²`` over its range, Gauss–Markov
 ``σ² (τ/T)² (2u - 3 + 4e^{-u} - e^{-2u})``, ``u = T/τ``, random walk
 ``K² T/3``, quantization ``Q²/(4T²)``) plus the *unmodelled* terms below,
@@ -40,7 +47,8 @@ i.e. the linear programme
 
     minimize  Σ_{T_j ∈ [T_a, T_b]} A_f(T_j) / A_s(T_j)   subject to (2)   (3)
 
-on log-spaced grids (20 points per decade; solved exactly by :func:`_solve_cover_lp`).
+on log-spaced grids (20 points per decade; solved exactly by
+:func:`~strapdown.estimation.sensor_noise_cover.cover_allan`).
 Because (1) is linear in ``N_f²`` and ``K_f²``, (3) is a 2-variable LP;
 its solution always contains the sensor's white noise (``N_f >= N`` by (2)
 as ``T → dt``).
@@ -164,24 +172,19 @@ from typing import Any
 
 import numpy as np
 
-from ..config import G0, ConfigError, Spec, read_toml, validate
+from ..config import G0, ConfigError, read_toml
 from ..earth import RATE as EARTH_RATE
-from ..imu.model import (FLICKER_FLOOR, ImuModel, TriadErrors, gauss_markov_allan_variance)
+from ..imu.model import ImuModel
+from ..imu.noise_processes import gauss_markov_allan_variance
+from ..imu.triad import TriadErrors
+from .sensor_noise_cover import BAND, cover_allan, filter_allan_variance
 
-__all__ = ["SensorNoise", "Dynamics", "TYPICAL_DYNAMICS", "DYNAMICS", "BAND", "CONSUMER_MEMS",
-           "noise_from_model", "noise_from_preset", "noise_from_file", "noise_from_datasheet",
-           "noise_from_allan", "cover_allan", "filter_allan_variance"]
+__all__ = ["SensorNoise", "Dynamics", "TYPICAL_DYNAMICS", "DYNAMICS", "CONSUMER_MEMS",
+           "noise_from_model", "noise_from_preset", "noise_from_file"]
 
 _DEG = math.pi / 180.0
 _DEG_H = _DEG / 3600.0
 _MG = 1e-3 * G0
-#: Averaging times [s] over which the mapped noise should exceed the sensor least (3).
-BAND = (1.0, 1000.0)
-#: Averaging times [s] over which the mapped noise covers the sensor, above ``dt`` (2).
-COVER_MAX = 1.0e5
-_PER_DECADE = 20
-#: Relative margin on the covering Allan variance (tangency between grid points).
-_MARGIN = 1e-4
 #: Floors of the initial σ where the model has no such error (the filter needs σ > 0).
 _FLOOR = {"gyro_bias": 1e-3 * _DEG_H, "accel_bias": 1e-6 * G0, "scale": 1e-6}
 
@@ -363,167 +366,6 @@ def _one_line(text: str) -> str:
     return " ".join(str(text).split())
 
 
-# ----------------------------------------------------------------------------- the LP
-def filter_allan_variance(T: Any, white: float, random_walk: float) -> np.ndarray:
-    """Allan variance (1) of white noise ``white`` plus a random walk ``random_walk``.
-
-    ``A_f(T) = white² / T + random_walk² T / 3`` [unit²] at averaging times ``T`` [s].
-    """
-    T = np.asarray(T, dtype=float)
-    return white ** 2 / T + random_walk ** 2 * T / 3.0
-
-
-def _grid(lo: float, hi: float) -> np.ndarray:
-    n = max(2, int(math.ceil(_PER_DECADE * math.log10(hi / lo))) + 1)
-    return np.logspace(math.log10(lo), math.log10(hi), n)
-
-
-def cover_allan(avar, dt: float, band: tuple[float, float] = BAND,
-                cover_max: float = COVER_MAX) -> tuple[float, float]:
-    """White noise and random-walk density whose Allan variance covers ``avar``.
-
-    Solves the linear programme (3) of the module docstring: the pair
-    ``(N_f, K_f)`` with ``A_f(T) = N_f²/T + K_f² T/3 >= avar(T)`` for
-    ``dt <= T <= cover_max`` that minimizes ``Σ A_f / avar`` over ``band``.
-
-    Parameters
-    ----------
-    avar
-        Callable: averaging times [s] (1-D array) -> sensor Allan variance (same shape).
-    dt
-        Sample interval [s] (shortest averaging time).
-    band, cover_max
-        Averaging times of the objective and upper end of the coverage [s].
-
-    Returns
-    -------
-    (white, random_walk)
-        ``N_f`` [unit·√s] and ``K_f`` [unit/√s].
-    """
-    lo = float(dt)
-    if not (math.isfinite(lo) and lo > 0):
-        raise ValueError(f"dt must be finite and > 0, got {dt!r}")
-    T_c = _grid(lo, max(cover_max, 10 * lo))
-    a_c = np.asarray(avar(T_c), dtype=float)
-    b_lo, b_hi = max(band[0], lo), max(band[1], 10 * max(band[0], lo))
-    T_o = _grid(b_lo, b_hi)
-    a_o = np.asarray(avar(T_o), dtype=float)
-    if not (np.all(np.isfinite(a_c)) and np.all(a_c >= 0) and np.all(np.isfinite(a_o))):
-        raise ValueError("sensor Allan variance must be finite and >= 0")
-    pos = a_c > 0
-    if not pos.any():
-        return 0.0, 0.0
-    # scale the unknowns: x1 = s1 y1, x2 = s2 y2 with the constraints of order one
-    s1 = float(np.max(a_c * T_c))
-    s2 = float(np.max(3.0 * a_c / T_c))
-    ref = np.maximum(a_o, np.max(a_o) * 1e-30)
-    c = np.array([np.sum(s1 / T_o / ref), np.sum(s2 * T_o / 3.0 / ref)])
-    c = c / np.max(c)
-    # a point whose variance is negligible against both terms' scales cannot bind; dropping
-    # it keeps the coefficients within the solver's range (HiGHS "model error" otherwise,
-    # e.g. the grade_esg preset: flicker of 1e-5 deg/h next to its white noise)
-    pos &= (a_c * T_c > 1e-12 * s1) | (3.0 * a_c / T_c > 1e-12 * s2)
-    # (s1/T y1 + s2 T/3 y2) / a >= 1 where a > 0
-    y = _solve_cover_lp(c, np.column_stack([s1 / T_c[pos] / a_c[pos],
-                                            s2 * T_c[pos] / 3.0 / a_c[pos]]))
-    if y is not None:
-        x1, x2 = y[0] * s1, y[1] * s2
-    else:
-        # coefficients beyond the solver's range (quantization ~1e-6 next to a 1e-17
-        # flicker floor, e.g. grade_ring_laser): the split cover -- white noise covering
-        # every T <= T*, random walk every T >= T*, each with margin 2 -- at the best T*
-        x1, x2 = _split_cover(T_c, a_c, T_o, ref)
-    # guard the solver's tolerance and the grid: scale up to coverage on a 10x denser grid
-    T_d = np.logspace(math.log10(T_c[0]), math.log10(T_c[-1]), 10 * T_c.size)
-    a_d = np.asarray(avar(T_d), dtype=float)
-    ok = a_d > 0
-    ratio = float(np.min(filter_allan_variance(T_d[ok], math.sqrt(x1), math.sqrt(x2))
-                         / a_d[ok]))
-    scale = max(1.0, 1.0 / ratio) * (1.0 + _MARGIN)   # margin for between the grid points
-    x1, x2 = x1 * scale, x2 * scale
-    return math.sqrt(x1), math.sqrt(x2)
-
-
-#: largest constraint coefficient of the LP of :func:`cover_allan` that is solved (the
-#: limit of the HiGHS solver the cover was first computed with, ``large_matrix_value``)
-_LP_MAX_COEF = 1e15
-
-
-def _solve_cover_lp(c: np.ndarray, a: np.ndarray) -> tuple[float, float] | None:
-    """Exact minimum of the two-variable linear programme of :func:`cover_allan`.
-
-    ``minimize c1 y1 + c2 y2  subject to  a_i1 y1 + a_i2 y2 >= 1,  y >= 0``
-    with ``c > 0`` and ``a_i1, a_i2 > 0``. The feasible region is convex and
-    unbounded up and right; its lower boundary ``y2 = max(0, max_i (1 - a_i1 y1) / a_i2)``
-    is a convex, piecewise-linear, decreasing function of ``y1`` and the optimum of
-    a bounded LP is one of its vertices (Chvátal 1983, *Linear Programming*, ch. 3;
-    Megiddo 1983 for the two-variable case). The walk starts at the vertex on the
-    ``y2`` axis, ``(0, max_i 1/a_i2)``, and follows the boundary to the right while
-    the objective decreases along the current edge, ``c1 - c2 a_j1/a_j2 < 0``; the
-    next vertex is the first crossing of a flatter constraint line,
-    ``y1 = (a_i2 - a_j2) / (a_j1 a_i2 - a_i1 a_j2)``, or the ``y1`` axis at
-    ``1 / a_j1``. Each edge is flatter than the last: at most ``m + 1`` steps,
-    ``O(m)`` each (``m`` constraints, ~150).
-
-    Parameters
-    ----------
-    c
-        Objective coefficients (2,), both > 0.
-    a
-        Constraint rows (m, 2), all > 0.
-
-    Returns
-    -------
-    (y1, y2) or None
-        The minimizer; None (not solved, the caller falls back) when a coefficient
-        is beyond :data:`_LP_MAX_COEF` or not finite and > 0.
-    """
-    c = np.asarray(c, dtype=float)
-    a = np.asarray(a, dtype=float)
-    if a.size == 0:
-        return 0.0, 0.0
-    if not (np.all(np.isfinite(a)) and np.all(a > 0) and np.all(c > 0)
-            and float(np.max(a)) <= _LP_MAX_COEF):
-        return None
-    a1, a2 = a[:, 0], a[:, 1]
-    slope = a1 / a2                        # the boundary line i falls by slope_i per unit y1
-    # start: the highest line at y1 = 0 (smallest a_i2), the flattest of those
-    top = np.flatnonzero(a2 == np.min(a2))
-    j = int(top[np.argmin(slope[top])])
-    y1, y2 = 0.0, 1.0 / float(a2[j])
-    while c[0] - c[1] * slope[j] < 0.0:    # the objective falls along edge j
-        flat = np.flatnonzero(slope < slope[j])
-        u_axis = 1.0 / float(a1[j])
-        if flat.size:
-            det = a1[j] * a2[flat] - a1[flat] * a2[j]
-            u = (a2[flat] - a2[j]) / det
-            u_min = float(np.min(u))
-        if not flat.size or u_axis <= u_min:
-            return u_axis, 0.0             # on the y1 axis: the objective rises beyond
-        nxt = flat[u == u_min]
-        i = int(nxt[np.argmin(slope[nxt])])
-        det_i = float(a1[j] * a2[i] - a1[i] * a2[j])
-        y1 = max(float(a2[i] - a2[j]) / det_i, 0.0)    # >= 0 but for rounding
-        y2 = max(float(a1[j] - a1[i]) / det_i, 0.0)
-        j = i
-    return y1, y2
-
-
-def _split_cover(T_c: np.ndarray, a_c: np.ndarray, T_o: np.ndarray, ref: np.ndarray
-                 ) -> tuple[float, float]:
-    """``(N², K²)`` with ``N²/T >= 2 a(T)`` for ``T <= T*`` and ``K² T/3 >= 2 a(T)`` for
-    ``T >= T*`` (so ``A_f >= a`` everywhere), ``T*`` on the grid minimizing the objective
-    ``Σ A_f / a`` over the band (the fallback of :func:`cover_allan`)."""
-    best = (math.inf, 0.0, 0.0)
-    for k in range(len(T_c) + 1):
-        n2 = 2.0 * float(np.max(a_c[:k] * T_c[:k])) if k else 0.0
-        k2 = 2.0 * float(np.max(3.0 * a_c[k:] / T_c[k:])) if k < len(T_c) else 0.0
-        cost = float(np.sum((n2 / T_o + k2 * T_o / 3.0) / ref))
-        if cost < best[0]:
-            best = (cost, n2, k2)
-    return best[1], best[2]
-
-
 # ----------------------------------------------------------------------------- from a model
 def _row_norms(mat: np.ndarray, off_diagonal: bool) -> np.ndarray:
     m = np.array(mat, dtype=float)
@@ -701,7 +543,7 @@ def noise_from_file(path: str | Path, states: int = 15, *, dynamics: Dynamics | 
 
     The file is a sensor model as ``strapdown simulate`` reads it (a scenario,
     or a file with only an ``[imu]`` table): ``preset = ...`` with overrides,
-    or the error terms in catalogue units (:data:`strapdown.imu.model.IMU_SCHEMA`);
+    or the error terms in catalogue units (:data:`strapdown.imu.model_config.IMU_SCHEMA`);
     without ``imu.rate`` the scenario's ``run.rate`` is used.
 
     Raises
@@ -730,7 +572,7 @@ def noise_from_file(path: str | Path, states: int = 15, *, dynamics: Dynamics | 
 
 def _with_lines(name: str, build):
     """Run ``build``; a ConfigError without a line gets the line of its key in ``name``."""
-    from ..config import _line_of, key_lines
+    from ..config.files import _line_of, key_lines
     try:
         return build()
     except ConfigError as exc:
@@ -741,192 +583,6 @@ def _with_lines(name: str, build):
         except (OSError, UnicodeDecodeError):
             row = None
         raise ConfigError(exc.message, file=exc.file or name, row=row, key=exc.key) from None
-
-
-# ----------------------------------------------------------------------------- datasheet
-def _q(unit: str, doc: str, *, positive: bool = False) -> Spec:
-    """An optional datasheet figure >= 0 (0: the sensor has no such error), or > 0
-    with ``positive`` (white noise: every real sensor has some, and the filter's
-    process noise of attitude and velocity is made of it)."""
-    return Spec(unit=unit, default=None, min=0.0, exclusive_min=positive, doc=doc)
-
-
-#: Keys of :func:`noise_from_datasheet` (values with units).
-DATASHEET_SCHEMA: dict[str, Spec] = {
-    "rate": Spec(unit="Hz", default="100 Hz", min=1e-9, doc="output rate"),
-    "arw": _q("rad/s**0.5", "angle random walk, e.g. '0.15 deg/sqrt(h)'", positive=True),
-    "vrw": _q("m/s/sqrt(s)", "velocity random walk, e.g. '0.07 m/s/sqrt(h)' or '50 ug/sqrt(Hz)'",
-              positive=True),
-    "gyro_bias_instability": _q("rad/s", "IEEE-952 bias instability B, e.g. '0.5 deg/h'"),
-    "accel_bias_instability": _q("m/s**2", "IEEE-952 bias instability B, e.g. '0.05 mg'"),
-    "gyro_bias_turn_on": _q("rad/s", "turn-on (run-to-run) bias σ"),
-    "accel_bias_turn_on": _q("m/s**2", "turn-on (run-to-run) bias σ"),
-    "gyro_rate_random_walk": _q("rad/s/sqrt(s)", "rate random walk, e.g. '0.1 deg/h/sqrt(h)'"),
-    "accel_random_walk": _q("m/s**2/sqrt(s)", "acceleration random walk"),
-    "gyro_scale_factor": _q("", "scale-factor error, e.g. '500 ppm'"),
-    "accel_scale_factor": _q("", "scale-factor error, e.g. '300 ppm'"),
-    "gyro_misalignment": _q("rad", "misalignment of each axis, e.g. '1 mrad'"),
-    "accel_misalignment": _q("rad", "misalignment of each axis, e.g. '1 mrad'"),
-    "g_sensitivity": _q("rad/s/(m/s**2)", "gyro g-sensitivity, e.g. '1 deg/h/g'"),
-    "gyro_nonlinearity": _q("", "gyro scale-factor non-linearity at gyro_range, e.g. '25 ppm'"),
-    "gyro_range": Spec(unit="rad/s", default=None, min=1e-12, doc="range of gyro_nonlinearity"),
-    "accel_nonlinearity": _q("", "accelerometer non-linearity at accel_range"),
-    "accel_range": Spec(unit="m/s**2", default=None, min=1e-12,
-                        doc="range of accel_nonlinearity"),
-}
-
-
-def noise_from_datasheet(table: Mapping[str, Any], states: int = 15, *,
-                         dynamics: Dynamics | str | None = None, band: tuple[float, float] = BAND,
-                         source: str | None = "<datasheet>") -> SensorNoise:
-    """Map datasheet figures (values with units) onto the filter's noise.
-
-    ``table`` keys (:data:`DATASHEET_SCHEMA`; unknown keys are errors naming the
-    closest known one): ``arw, vrw, gyro_bias_instability,
-    accel_bias_instability`` (IEEE-952 ``B``: flicker, Allan floor 0.664 B over
-    1 s … 1e5 s), optional ``gyro_bias_turn_on, accel_bias_turn_on,
-    gyro_rate_random_walk, accel_random_walk, gyro_scale_factor,
-    accel_scale_factor, gyro_misalignment, accel_misalignment`` (tilt ``m``
-    of each axis: ``α = β = m/√2``), ``g_sensitivity``, ``gyro_nonlinearity``
-    with ``gyro_range`` (quadratic ``NL / range``), the same for the
-    accelerometer, ``rate`` (default 100 Hz). Then :func:`noise_from_model`.
-
-    Raises
-    ------
-    ConfigError
-        Unknown key, missing unit, wrong dimension, naming ``source`` and the key.
-    """
-    t = validate(dict(table), DATASHEET_SCHEMA, source)
-    for sensor in ("gyro", "accel"):
-        if t[f"{sensor}_nonlinearity"] is not None and t[f"{sensor}_range"] is None:
-            raise ConfigError(f"{sensor}_nonlinearity needs {sensor}_range (the input at "
-                              "which it is specified)", file=source, key=f"{sensor}_range")
-
-    def v(key: str) -> float:
-        return 0.0 if t[key] is None else float(t[key])
-
-    def triad(s: str, white: str) -> dict[str, Any]:
-        mis = v(f"{s}_misalignment") / math.sqrt(2.0)
-        nl = v(f"{s}_nonlinearity")
-        kw = dict(white_noise=v(white), bias_instability=v(f"{s}_bias_instability"),
-                  bias_turn_on=v(f"{s}_bias_turn_on"),
-                  random_walk=v("gyro_rate_random_walk" if s == "gyro" else "accel_random_walk"),
-                  scale_factor=v(f"{s}_scale_factor"), misalignment_alpha=mis,
-                  misalignment_beta=mis,
-                  scale_factor_quadratic=nl / t[f"{s}_range"] if nl > 0 else 0.0)
-        return kw
-
-    try:
-        gyro = TriadErrors(g_sensitivity=v("g_sensitivity"), **triad("gyro", "arw"))
-        accel = TriadErrors(**triad("accel", "vrw"))
-        model = ImuModel(gyro, accel, float(t["rate"]), name="datasheet")
-    except ValueError as exc:
-        raise ConfigError(str(exc), file=source) from None
-    return noise_from_model(model, states, dynamics=dynamics, band=band,
-                            source=f"datasheet {source}" if source else "datasheet")
-
-
-# ----------------------------------------------------------------------------- Allan fit
-#: Assumed turn-on bias in units of the bias instability when an Allan record gives none.
-ALLAN_TURN_ON_FACTOR = 10.0
-
-
-def _allan_fit_tables(result: Mapping[str, Any]) -> tuple[dict[str, dict], float]:
-    if not isinstance(result, Mapping):
-        raise TypeError("result must be the dict of strapdown.analysis.allan.allan_from_file")
-    fit = result.get("fit")
-    if not isinstance(fit, Mapping) or not fit:
-        raise ValueError("the Allan result has no noise fit ('fit' is empty: run the "
-                         "analysis with fit=True)")
-    rate = result.get("rate")
-    if rate is None or not (float(rate) > 0):
-        raise ValueError("the Allan result has no sample rate ('rate')")
-    missing = [s for s in ("gyro", "accel") if s not in fit]
-    if missing:
-        raise ValueError(f"the Allan result has no {missing[0]} fit (analyse all six "
-                         "columns for the filter noise)")
-    return {s: fit[s] for s in ("gyro", "accel")}, float(rate)
-
-
-def _fit_value(terms: Mapping[str, Any], name: str) -> float:
-    e = terms.get(name)
-    return 0.0 if e is None or e.get("value") is None else float(e["value"])
-
-
-def noise_from_allan(result: Mapping[str, Any], *, gyro_bias_turn_on: float | None = None,
-                     accel_bias_turn_on: float | None = None, band: tuple[float, float] = BAND
-                     ) -> SensorNoise:
-    """Map an Allan analysis (:func:`strapdown.analysis.allan.allan_from_file`) onto the filter.
-
-    The sensor's Allan variance per triad is the fitted curve ``Σ c_k T^p_k``
-    (quantization, white, flat, random walk, ramp) of every axis, the flat term
-    raised to ``(0.664 B)²`` with ``B`` the reading ``min σ / 0.664`` where
-    that is larger; the largest axis is covered by (2)-(3) from the sample
-    interval up to 1e5 s. A static record says nothing about the turn-on bias
-    nor about misalignment or scale factors: the initial bias σ is
-    ``gyro_bias_turn_on`` / ``accel_bias_turn_on`` [rad/s, m/s²] if given, else
-    :data:`ALLAN_TURN_ON_FACTOR` × B (assumed, recorded in the notes), combined
-    with the flicker's stationary σ (2.37 B); the scale-factor σ keep the
-    :class:`SensorNoise` defaults (1000 ppm) and no unmodelled dynamic terms
-    are added (15 states of a sensor whose misalignment is unknown: add it
-    through :func:`noise_from_datasheet` if it matters).
-
-    Raises
-    ------
-    ValueError
-        No fit, no rate, or a sensor missing from the result.
-    """
-    fits, rate = _allan_fit_tables(result)
-    dt = 1.0 / rate
-    out: dict[str, dict[str, float]] = {}
-    notes: dict[str, Any] = {"states": 15, "rate_hz": rate, "band_s": list(band),
-                             "crossover_s": {}}
-    from ..imu.model import flicker_components
-    flick_sig = float(np.sqrt(np.sum(flicker_components()[1] ** 2)))
-    for sensor, axes in fits.items():
-        if not isinstance(axes, Mapping) or not axes:
-            raise ValueError(f"the Allan result has no {sensor} axes")
-        coefs: list[list[tuple[float, int]]] = []
-        b_max = 0.0
-        white_max = 0.0
-        for axis, terms in axes.items():
-            row = []
-            for name, e in terms.items():
-                c, p = float(e.get("coefficient", 0.0)), int(e.get("power", 0))
-                if name == "bias_instability":
-                    b = max(_fit_value(terms, name), float(e.get("fit_value") or 0.0))
-                    b_max = max(b_max, b)
-                    c = max(c, (FLICKER_FLOOR * b) ** 2)
-                if name == "white":
-                    white_max = max(white_max, _fit_value(terms, name))
-                row.append((c, p))
-            coefs.append(row)
-
-        def avar(T: np.ndarray, coefs=coefs) -> np.ndarray:
-            T = np.asarray(T, dtype=float)
-            return np.max([sum(c * T ** p for c, p in row) for row in coefs], axis=0)
-
-        white, rw = cover_allan(avar, dt, band)
-        given = gyro_bias_turn_on if sensor == "gyro" else accel_bias_turn_on
-        turn_on = ALLAN_TURN_ON_FACTOR * b_max if given is None else float(given)
-        sigma = math.sqrt(turn_on ** 2 + (flick_sig * b_max) ** 2)
-        extra = max(white ** 2 - white_max ** 2, 0.0)
-        notes["crossover_s"][sensor] = (math.sqrt(3.0 * extra) / rw if rw > 0 and extra > 0
-                                        else None)
-        notes[f"{sensor}_bias_instability"] = b_max
-        notes[f"{sensor}_turn_on"] = (f"given {turn_on!r}" if given is not None else
-                                      f"assumed {ALLAN_TURN_ON_FACTOR:g} B = {turn_on!r} "
-                                      "(a static record has no turn-on bias)")
-        floor = _FLOOR["gyro_bias" if sensor == "gyro" else "accel_bias"]
-        out[sensor] = {"white": white, "rw": rw, "sigma": max(sigma, floor)}
-    notes["not_converted"] = ["misalignment, scale factors, g-sensitivity (not in a static "
-                              "record)"]
-    src = f"Allan analysis of '{result.get('file', '<data>')}'"
-    return SensorNoise(arw=out["gyro"]["white"], vrw=out["accel"]["white"],
-                       sigma_gyro_bias=out["gyro"]["sigma"],
-                       sigma_accel_bias=out["accel"]["sigma"],
-                       gyro_bias_driving=out["gyro"]["rw"], accel_bias_driving=out["accel"]["rw"],
-                       source=src, notes=notes)
 
 
 # ----------------------------------------------------------------------------- default

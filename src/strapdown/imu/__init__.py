@@ -20,22 +20,20 @@ Example::
     gyro_meas, accel_meas = model.apply(t, dtheta, dv, "increments",
                                         rng=np.random.default_rng(1))
 """
-from strapdown.imu.model import (
+from strapdown.imu.benchmark import BenchmarkResult, benchmark_apply
+from strapdown.imu.model import ImuModel
+from strapdown.imu.model_config import IMU_SCHEMA, QuantitySpec
+from strapdown.imu.noise_processes import (
     FLICKER_FLOOR,
     FLICKER_RANGE,
     GM_ALLAN_PEAK,
     GM_ALLAN_PEAK_TAU,
-    IMU_SCHEMA,
-    BenchmarkResult,
-    ImuModel,
-    QuantitySpec,
-    TransferFunction,
-    TriadErrors,
-    benchmark_apply,
     flicker_components,
     gauss_markov_allan_variance,
 )
 from strapdown.imu.presets import PRESETS, ImuPreset, get_preset, preset_names
+from strapdown.imu.transfer_function import TransferFunction
+from strapdown.imu.triad import TriadErrors
 
 __all__ = [
     "FLICKER_FLOOR",

@@ -3,7 +3,7 @@
 :func:`render_columns` turns float, integer and boolean columns into the bytes that
 ``",".join(["%.17g" % x, "%d" % i, "%s" % b, ...]) + "\n"`` gives row by row, byte
 for byte, with a numba kernel (:func:`_render`): the text of the per-row Python path
-of :func:`strapdown.io._csv.write_columns_atomic`, about ten times faster (about
+of :func:`strapdown.io._csv_write.write_columns_atomic`, about ten times faster (about
 65 ns per cell).
 
 ``%.17g`` of a double

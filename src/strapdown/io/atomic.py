@@ -13,7 +13,7 @@ folder) must not show that temporary name, which the user never typed:
 
 Before any work, :func:`check_output_path` refuses an output path that cannot be
 written or must not be (an existing folder, a missing folder, an unsupported
-extension, one of the inputs), naming the option.
+extension, one of the inputs: :func:`check_output_not_input`), naming the option.
 
 Use::
 
@@ -35,8 +35,8 @@ from pathlib import Path
 
 from strapdown.errors import InputError, OptionError
 
-__all__ = ["PLOT_SUFFIXES", "atomic_path", "check_output_path", "save_figure",
-           "temporary_name", "write_error"]
+__all__ = ["PLOT_SUFFIXES", "atomic_path", "check_output_not_input", "check_output_path",
+           "save_figure", "temporary_name", "write_error"]
 
 #: File extensions of the plots the commands write (``--plot``): formats every
 #: matplotlib backend writes.
@@ -148,7 +148,7 @@ def check_output_path(path: str | os.PathLike | None, option: str = "--out", *,
     is a folder (and is writable, where the process can tell); its extension is one of
     ``suffixes`` (case-insensitive; a missing extension is refused too, since a writer
     would otherwise append one the user did not type); it is not one of ``inputs``
-    (:func:`strapdown.io.plausibility.check_output_not_input`).
+    (:func:`check_output_not_input`).
 
     Parameters
     ----------
@@ -203,8 +203,43 @@ def check_output_path(path: str | os.PathLike | None, option: str = "--out", *,
         if ext not in listed:
             found = f"unsupported extension '{target.suffix}'" if ext else "no extension"
             raise OptionError(f"{name}: {found}; expected a {what} name{ends}", option)
-    from strapdown.io.plausibility import check_output_not_input
     check_output_not_input(name, inputs, option)
+
+
+def _same(a: Path, b: Path) -> bool:
+    try:
+        if a.exists() and b.exists():
+            return os.path.samefile(a, b)
+    except OSError:
+        pass
+    try:
+        return a.resolve() == b.resolve()
+    except (OSError, RuntimeError):      # a symbolic-link loop: the reader reports it
+        return os.path.abspath(a) == os.path.abspath(b)
+
+
+def check_output_not_input(out: str | os.PathLike | None,
+                           inputs: Iterable[str | os.PathLike | None],
+                           option: str = "--out") -> None:
+    """Refuse an output path that is one of the inputs (writing it would destroy it).
+
+    Equal after :meth:`pathlib.Path.resolve` (symbolic links, ``..``), or the same
+    file by :func:`os.path.samefile` (hard links) when both exist.
+
+    Raises
+    ------
+    OptionError
+        ``option '--out': ... is the input --imu file ...``.
+    """
+    if out is None:
+        return
+    o = Path(out)
+    for inp in inputs:
+        if inp is None:
+            continue
+        if _same(o, Path(inp)):
+            raise OptionError(f"{os.fspath(out)} is an input file ({os.fspath(inp)}): choose "
+                              "another output name (the input is never overwritten)", option)
 
 
 def save_figure(fig, path: str | os.PathLike, dpi: int = 100, option: str = "--plot") -> str:

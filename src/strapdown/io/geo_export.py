@@ -57,7 +57,7 @@ import pandas as pd
 
 from strapdown import earth
 from strapdown.errors import InputError
-from strapdown.io._csv import atomic_text
+from strapdown.io._csv_write import atomic_text
 from strapdown.io.timescale import GPS_EPOCH_UNIX, WEEK_SECONDS, gps_to_utc
 
 __all__ = ["write_kml", "write_gpx", "write_geojson", "write_text_atomic", "sigma_at"]

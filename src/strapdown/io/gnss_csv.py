@@ -18,7 +18,7 @@ column                             unit   meaning
 
 :func:`write_gnss` writes these columns (those present, in this order) and
 then any other columns of the DataFrame, with ``%.17g`` (float64 round trip
-is bit-exact) and atomically (:func:`strapdown.io._csv.write_csv_atomic`).
+is bit-exact) and atomically (:func:`strapdown.io._csv_write.write_csv_atomic`).
 
 Stale epochs
 ------------
@@ -44,8 +44,10 @@ import pandas as pd
 
 from strapdown.errors import InputError
 from strapdown.io.timescale import time_scale_comment, time_scale_from_comments
-from strapdown.io._csv import (CsvTable, _check_min_rows, _fmt, check_increasing,
-                               write_columns_atomic)
+from strapdown.io._csv import _check_min_rows, check_increasing
+from strapdown.io._csv_header import _fmt
+from strapdown.io._csv_table import CsvTable
+from strapdown.io._csv_write import write_columns_atomic
 
 __all__ = ["POSITION_COLUMNS", "SIGMA_COLUMNS", "VELOCITY_COLUMNS", "SIGMA_VELOCITY_COLUMNS",
            "GNSS_COLUMNS", "StaleEpochWarning", "read_gnss", "write_gnss", "find_stale"]

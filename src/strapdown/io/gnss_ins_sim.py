@@ -77,7 +77,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from strapdown.config import G0
+from strapdown.config.units import G0
 from strapdown.errors import InputError
 
 __all__ = ["COMMAND_TYPES", "read_motion_def"]

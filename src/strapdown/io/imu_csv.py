@@ -19,21 +19,20 @@ Checks (each an :class:`~strapdown.errors.InputError` naming the file, the
 number of fields per row, numeric and finite cells, at least 2 rows, strictly
 increasing ``t`` (duplicated or decreasing), time gaps (an interval longer than
 1.5 times the median; allowed with ``allow_gaps``), and units and kind
-(:func:`units_problem`, the rule set of every IMU format): a rate above 50 rad/s
-(deg/s?), an angle increment above 50 rad/s or a specific force (rates, or a
+(:func:`strapdown.io.plausibility.units_problem`, the rule set of every IMU format):
+a rate above 50 rad/s (deg/s?), an angle increment above 50 rad/s or a specific force (rates, or a
 velocity increment over its interval) above 2000 m/s², and a median specific
 force ``|f|`` outside [2, 30] m/s² (increments: ``|dv| / dt`` above 30) -- g, mg,
 mm/s² or ft/s² units, or rates written under increment headers (a median ``|dv|`` close to g:
 100 g at 100 Hz) and increments under rate headers.
 
 Parsing uses one pass of the pandas C parser over the file's bytes and vectorized
-numpy checks (:class:`strapdown.io._csv.CsvTable`): a 720 000-row (110 MB) file
+numpy checks (:class:`strapdown.io._csv_table.CsvTable`): a 720 000-row (110 MB) file
 loads in about 0.3 s of CPU; writing goes through the compiled ``%.17g`` renderer
 (:mod:`strapdown.io._csv_fast`).
 """
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -42,20 +41,18 @@ from typing import Literal
 import numpy as np
 import pandas as pd
 
+from strapdown.io._csv import _check_min_rows, check_increasing
+from strapdown.io._csv_header import _fmt, suggest_name
+from strapdown.io._csv_table import CsvTable
+from strapdown.io._csv_write import write_columns_atomic
 from strapdown.io.axes import mat_from_axes, normalize_axes
+from strapdown.io.plausibility import units_problem
 from strapdown.io.units import parse_unit
-from strapdown.io._csv import (CsvTable, _check_min_rows, _fmt, check_increasing,
-                               suggest_name, write_columns_atomic)
 
 __all__ = [
     "RATE_COLUMNS",
     "INCREMENT_COLUMNS",
     "GAP_FACTOR",
-    "MAX_RATE",
-    "MAX_ACCEL",
-    "MIN_MEDIAN_ACCEL",
-    "MAX_MEDIAN_ACCEL",
-    "units_problem",
     "ImuData",
     "read_imu",
     "write_imu",
@@ -67,19 +64,6 @@ RATE_COLUMNS: tuple[str, ...] = ("gyro_x", "gyro_y", "gyro_z", "accel_x", "accel
 INCREMENT_COLUMNS: tuple[str, ...] = ("dtheta_x", "dtheta_y", "dtheta_z", "dv_x", "dv_y", "dv_z")
 #: An interval longer than GAP_FACTOR times the median interval is a gap.
 GAP_FACTOR = 1.5
-#: Largest plausible angular rate [rad/s] (50 rad/s ≈ 2900 deg/s).
-MAX_RATE = 50.0
-#: Largest plausible specific force implied by velocity increments [m/s²] (≈ 200 g).
-MAX_ACCEL = 2000.0
-#: A median |f| (rates) or |dv| / dt (increments) below this [m/s²] suggests wrong units
-#: (g) or the wrong kind: every real record at rest or moving has a median near g.
-MIN_MEDIAN_ACCEL = 2.0
-#: A median |f| above this [m/s²] (about 3 g: no vehicle, walk or aircraft record keeps
-#: more than 3 g for half its samples; 1000x too large forces give 1000 g) says wrong units
-#: or, for increments, rates under increment headers (100 g at 100 Hz).
-MAX_MEDIAN_ACCEL = 30.0
-#: Standard gravity [m/s²], the scale of the median checks.
-G = 9.80665
 
 _COLUMNS = {"rates": RATE_COLUMNS, "increments": INCREMENT_COLUMNS}
 _EXAMPLE = "t,gyro_x,gyro_y,gyro_z,accel_x,accel_y,accel_z"
@@ -176,11 +160,13 @@ class ImuData:
     @classmethod
     def from_frame(cls, df: pd.DataFrame, source: str | None = None) -> ImuData:
         """Build from a DataFrame indexed by ``t`` with rate or increment columns (FRD);
-        pyins increment frames (``theta_x.., dv_x..``) go through
-        :func:`strapdown.io.pyins_frames.imu_from_pyins`."""
+        pyins Increments frames (``theta_x.., dv_x..``) go through
+        :func:`strapdown.io.pyins_increments.increments_from_pyins` (the compensation
+        inverted, as :func:`strapdown.io.pyins_frames.imu_from_pyins` does)."""
         if {"theta_x", "theta_y", "theta_z"} <= set(df.columns):
-            from strapdown.io.pyins_frames import imu_from_pyins
-            return imu_from_pyins(df)
+            from strapdown.io.pyins_increments import increments_from_pyins
+            t, dtheta, dv = increments_from_pyins(df)
+            return cls(t=t, kind="increments", gyro=dtheta, accel=dv, source="pyins")
         for kind, cols in _COLUMNS.items():
             if all(c in df.columns for c in cols):
                 t = df["t"].to_numpy() if "t" in df.columns else df.index.to_numpy()
@@ -308,11 +294,6 @@ def read_imu(path: str | os.PathLike, imu_axes: str = "FRD", allow_gaps: bool = 
                    imu_axes=code, time_origin=time_origin)
 
 
-def _first_over(values: np.ndarray, limit: float) -> int | None:
-    over = np.abs(values) > limit
-    return int(np.argmax(over)) if over.any() else None
-
-
 def _check_units(table: CsvTable, kind: str, t: np.ndarray, data: dict[str, np.ndarray],
                  cols: Sequence[str]) -> None:
     """Raise the :func:`units_problem` of these rows as ``table.error`` (file, line,
@@ -321,144 +302,6 @@ def _check_units(table: CsvTable, kind: str, t: np.ndarray, data: dict[str, np.n
     if got is not None:
         k, row, message = got
         raise table.error(message, row=row, column=cols[k])
-
-
-def units_problem(kind: str, t: np.ndarray, values: Sequence[np.ndarray],
-                  cols: Sequence[str], span: str = "the record"
-                  ) -> tuple[int, int | None, str] | None:
-    """The first unit or kind implausibility of IMU samples, or None.
-
-    One rule set for every IMU format (the CSV reader and
-    :func:`strapdown.io.plausibility.check_imu`). With ``f`` the specific force
-    (rates) or ``dv / dt`` (increments over the median interval ``dt``), a real
-    record -- at rest, in a car, a walk, an aircraft -- has a median ``|f|`` close
-    to ``g``; outside ``[MIN_MEDIAN_ACCEL, MAX_MEDIAN_ACCEL]`` the unit or the kind
-    is wrong (increments: only above; a zero-g increments record is accepted):
-
-    * increments with ``median |dv| ~ g`` (``g/3 .. 3 g``): specific forces
-      [m/s²] under ``dv_*`` headers (a rates file; ``|dv| / dt`` would be
-      ``g / dt``, 100 g at 100 Hz);
-    * rates with ``median |f| / dt ~ g``: velocity increments under ``accel_*``
-      headers;
-    * otherwise the ratio to ``g`` names the likely unit (1000: mm/s², 100: mg
-      or gal, 3.3: ft/s², 0.1: g).
-
-    Then per sample: ``|ω| > MAX_RATE`` (deg/s?) and ``|f| > MAX_ACCEL`` (about
-    200 g; rates: also for each accelerometer axis).
-
-    Parameters
-    ----------
-    kind
-        ``"rates"`` or ``"increments"``.
-    t
-        Sample times [s].
-    values
-        The six columns (gyro x, y, z, accel x, y, z) in SI units.
-    cols
-        Their names, for the messages.
-    span
-        Where the rows are (``"lines 2-1001"``), for whole-record messages.
-
-    Returns
-    -------
-    (k, row, message) or None
-        Index into ``cols`` of the column to name, the 0-based sample of the
-        problem (None for a whole-record one) and the message.
-    """
-    dt = np.diff(t)
-    if kind == "rates":
-        got = _rate_problem(kind, dt, values, cols, range(3)) \
-            or _median_problem(kind, dt, values, cols, span)
-    else:
-        got = _median_problem(kind, dt, values, cols, span) \
-            or _rate_problem(kind, dt, values, cols, range(3))
-    return got or _rate_problem(kind, dt, values, cols, range(3, 6))
-
-
-def _median_problem(kind: str, dt: np.ndarray, values: Sequence[np.ndarray],
-                    cols: Sequence[str], span: str) -> tuple[int, int | None, str] | None:
-    """The whole-record rule of :func:`units_problem` (median specific force)."""
-    dt_med = float(np.median(dt)) if dt.size else math.nan
-    if kind == "rates":
-        f = np.sqrt(values[3] ** 2 + values[4] ** 2 + values[5] ** 2)
-    else:
-        f = np.sqrt(values[3][1:] ** 2 + values[4][1:] ** 2 + values[5][1:] ** 2)
-    if f.size:
-        med = float(np.median(f))
-        f_med = med if kind == "rates" else med / dt_med
-        if kind == "increments" and f_med > MAX_MEDIAN_ACCEL and G / 3 <= med <= 3 * G:
-            return 3, None, (
-                f"{', '.join(cols[3:])}: median |dv| = {med:.4g} m/s over the median "
-                f"interval {dt_med:.4g} s is {f_med:.4g} m/s² = {f_med / G:.3g} g over {span}; "
-                f"a median |dv| close to g ({G:g}) says these are specific forces [m/s²] "
-                "and angular rates [rad/s], not increments: name the columns accel_x, "
-                "accel_y, accel_z and gyro_x, gyro_y, gyro_z (a rates file)")
-        if kind == "rates" and f_med < MIN_MEDIAN_ACCEL and math.isfinite(dt_med) \
-                and G / 3 <= med / dt_med <= 3 * G:
-            return 3, None, (
-                f"{', '.join(cols[3:])}: median |f| = {med:.4g} m/s² is {med / dt_med:.4g} "
-                f"m/s² = {med / dt_med / G:.3g} g when divided by the median interval "
-                f"{dt_med:.4g} s over {span}: these look like velocity increments [m/s] "
-                "(and angle increments [rad]), not rates: name the columns dv_x, dv_y, dv_z "
-                "and dtheta_x, dtheta_y, dtheta_z (an increments file)")
-        # increments: only the upper side (a zero-g or noise-only increments record is
-        # legitimate, and has been accepted since the first release)
-        low = f_med < MIN_MEDIAN_ACCEL and kind == "rates"
-        if (low or f_med > MAX_MEDIAN_ACCEL) and math.isfinite(f_med):
-            unit = "m/s²" if kind == "rates" else "m/s"
-            what = "|f|" if kind == "rates" else "|dv| / dt"
-            looks, declare = _unit_hint(f_med / G, kind)
-            return 3, None, (
-                f"accelerometer columns {', '.join(cols[3:])}: median {what} = {f_med:.4g} "
-                f"m/s² = {f_med / G:.4g} g over {span}, "
-                f"{'below' if low else 'above'} {MIN_MEDIAN_ACCEL if low else MAX_MEDIAN_ACCEL:g} "
-                f"m/s²: {looks}; expected {unit} (about 9.8 m/s² at "
-                f"rest; {declare})")
-    return None
-
-
-def _rate_problem(kind: str, dt: np.ndarray, values: Sequence[np.ndarray],
-                  cols: Sequence[str], axes: range) -> tuple[int, int | None, str] | None:
-    """The per-sample limits of :func:`units_problem` for the columns ``axes``."""
-    for k in (k for k in axes if k < 3):
-        x = values[k] if kind == "rates" else values[k][1:] / dt
-        r = _first_over(x, MAX_RATE)
-        if r is not None:
-            if kind == "rates":
-                return k, r, (f"{cols[k]} = {_fmt(x[r])} rad/s: |ω| > {MAX_RATE:g} rad/s "
-                              "looks like deg/s; expected rad/s (declare the unit with "
-                              "--gyro-unit deg/s)")
-            return k, r + 1, (
-                f"{cols[k]} = {_fmt(values[k][r + 1])} rad over dt = {dt[r]:.6g} s is "
-                f"{abs(x[r]):.4g} rad/s > {MAX_RATE:g} rad/s: increment too large for its "
-                "interval (deg instead of rad, or rates instead of increments?); expected "
-                "rad")
-    for k in (k for k in axes if k >= 3):
-        x = values[k] if kind == "rates" else values[k][1:] / dt
-        r = _first_over(x, MAX_ACCEL)
-        if r is not None:
-            if kind == "rates":
-                return k, r, (f"{cols[k]} = {_fmt(x[r])} m/s²: |f| > {MAX_ACCEL:g} m/s² "
-                              f"({MAX_ACCEL / G:.0f} g) is no real specific force; wrong "
-                              "units? expected m/s² (declare the unit with --accel-unit)")
-            return k, r + 1, (
-                f"{cols[k]} = {_fmt(values[k][r + 1])} m/s over dt = {dt[r]:.6g} s is "
-                f"{abs(x[r]):.4g} m/s² > {MAX_ACCEL:g} m/s²: increment too large for its "
-                "interval (wrong units, or rates instead of increments?); expected m/s")
-    return None
-
-
-def _unit_hint(ratio: float, kind: str) -> tuple[str, str]:
-    """What a median specific force of ``ratio`` g suggests, and how to declare it."""
-    inc = kind == "increments"
-    table = ((700.0, 1400.0, "mm/s" if inc else "mm/s²", "mm/s" if inc else "'0.001 m/s^2'"),
-             (70.0, 140.0, "mg or gal (cm/s²)", "mg" if not inc else "'0.00980665 m/s'"),
-             (2.5, 4.5, "ft/s" if inc else "ft/s²", "ft/s" if inc else "ft/s^2"),
-             (0.05, 0.2, "g", "g"))
-    for lo, hi, unit, option in table:
-        if lo <= ratio <= hi:
-            return f"looks like {unit}", f"declare it with --accel-unit {option}"
-    return "wrong units or scale factor", "declare the unit with --accel-unit"
 
 
 def write_imu(imu: ImuData | pd.DataFrame, path: str | os.PathLike, *,

@@ -2,8 +2,9 @@
 
 :func:`open_imu_stream` returns an :class:`ImuStream`, which serves the samples of an
 IMU file as :class:`ImuChunk` pieces (``t``, ``gyro``, ``accel``: rates or increments
-as :attr:`ImuStream.kind` says, FRD body axes, SI units, the ``--calibration`` and
-``--mounting`` applied) together with the header facts (kind, time origin, GPS week).
+as :attr:`ImuStream.kind` says, FRD body axes, SI units, the sensor calibration the
+caller loaded and the ``--mounting`` applied) together with the header facts (kind, time
+origin, GPS week).
 
 Formats
 -------
@@ -65,8 +66,9 @@ from typing import NamedTuple
 import numpy as np
 
 from strapdown.errors import InputError, OptionError
-from strapdown.io._csv import (_BOM, CsvTable, _check_min_rows, _fmt, _listing,
-                               check_increasing, parse_header, suggest_name)
+from strapdown.io._csv import _check_min_rows, check_increasing
+from strapdown.io._csv_header import _fmt, _listing, parse_header, suggest_name
+from strapdown.io._csv_table import _BOM, CsvTable
 
 __all__ = ["ImuChunk", "ImuStream", "open_imu_stream", "PREFIX_SAMPLES", "BLOCK_BYTES"]
 
@@ -399,8 +401,7 @@ class ImuStream:
         return parts[0]
 
 
-def open_imu_stream(path: str | os.PathLike, options=None,
-                    calibration: str | os.PathLike | None = None, *,
+def open_imu_stream(path: str | os.PathLike, options=None, calibration=None, *,
                     prefix: int = PREFIX_SAMPLES, block_bytes: int = BLOCK_BYTES
                     ) -> ImuStream:
     """An :class:`ImuStream` over the IMU file ``path``.
@@ -413,8 +414,11 @@ def open_imu_stream(path: str | os.PathLike, options=None,
         :class:`strapdown.io.load.ImuOptions` (``--imu-*``, ``--columns``, units,
         mounting); None: none.
     calibration
-        Sensor calibration TOML (:func:`strapdown.calibration.model.load_calibration`),
-        applied after the axes conversion and before the mounting.
+        A loaded sensor calibration, applied after the axes conversion and before the
+        mounting: a :class:`strapdown.calibration.model.ImuCalibration` (duck-typed:
+        anything with ``correct_rates(gyro, accel)`` and ``correct_increments(t, gyro,
+        accel)`` returning the corrected ``(gyro, accel)``), or None. The caller reads
+        the TOML file (:func:`strapdown.calibration.model.load_calibration`).
     prefix
         Samples of the first piece, checked as one (module notes).
     block_bytes
@@ -433,10 +437,8 @@ def open_imu_stream(path: str | os.PathLike, options=None,
     fmt = sniff(name)
     imucal = False
     if fmt == "csv" and opts.columns is None:
-        from strapdown.workflows.navigate import _has_imucal_gyro
-        if _has_imucal_gyro(name):
-            from strapdown.calibration.session import is_imucal_file
-            imucal = is_imucal_file(name)
+        from strapdown.io.imucal import is_imucal_file
+        imucal = is_imucal_file(name)
     if fmt not in ("csv", "parquet") or imucal:
         return _whole(name, opts, calibration, prefix)
     names, rename = parse_columns(opts.columns) if opts.columns else (None, None)
@@ -454,7 +456,7 @@ def open_imu_stream(path: str | os.PathLike, options=None,
 
 def _whole(name: str, opts, calibration, prefix: int) -> ImuStream:
     """A format read whole, served in pieces of ``prefix`` samples."""
-    from strapdown.workflows.navigate import read_imu_calibrated
+    from strapdown.io.imu_calibrated import read_imu_calibrated
     imu = read_imu_calibrated(name, opts.axes or "FRD", calibration, opts)
 
     def pieces():
@@ -488,10 +490,7 @@ def _streamed(source, opts, calibration, prefix: int) -> ImuStream:
     scale.update({c: factors.get("gyro") for c in cols[:3]})
     scale.update({c: factors.get("accel") for c in cols[3:]})
     mat_axes = None if code == "FRD" else mat_from_axes(code)
-    cal = None
-    if calibration is not None:
-        from strapdown.calibration.model import load_calibration
-        cal = load_calibration(calibration)
+    cal = calibration
     mat_mount = None
     if opts.mounting is not None:
         from strapdown.io.mounting import mat_from_mounting, parse_mounting

@@ -63,11 +63,12 @@ import numpy as np
 import pandas as pd
 
 from strapdown.errors import InputError
-from strapdown.io._csv import atomic_text
+from strapdown.io._csv_write import atomic_text
 from strapdown.io.files import read_bytes
 from strapdown.io.axes import mat_from_axes, normalize_axes
 from strapdown.io.gnss_csv import StaleEpochWarning, find_stale
-from strapdown.io.imu_csv import GAP_FACTOR, MAX_ACCEL, MAX_RATE, ImuData
+from strapdown.io.imu_csv import GAP_FACTOR, ImuData
+from strapdown.io.plausibility import MAX_ACCEL, MAX_RATE
 from strapdown.io.timescale import GPS_EPOCH_UNIX
 from strapdown.io.trajectory_csv import QUAT_COLUMNS, STATE_COLUMNS
 from strapdown.rotation import quat_from_rph

@@ -4,8 +4,7 @@ The readers check the form of a file (columns, numbers, order, per-row ranges).
 What they cannot see is a file whose every cell is fine but whose content is
 wrong as a whole: angles in radians where degrees are expected, fixes 1000 km
 from the ``--init`` position, declared σ far below the fixes' own scatter, an
-IMU record in the wrong unit or of the wrong kind, an output path that is an
-input. Such input gives finite, wrong output (a run that ends 480 km up, every
+IMU record in the wrong unit or of the wrong kind. Such input gives finite, wrong output (a run that ends 480 km up, every
 fix gated away), so it is refused here with one line that names the file, the
 column and what was expected -- or, where the data cannot settle it, returned as
 a warning text.
@@ -13,9 +12,10 @@ a warning text.
 ==================================  ===============================================
 function                            what it refuses (or warns about)
 ==================================  ===============================================
-:func:`check_imu`                   the unit/kind rules of
-                                    :func:`strapdown.io.imu_csv.units_problem` for an
-                                    IMU record of any format
+:func:`check_imu`                   the unit/kind rules of :func:`units_problem`
+                                    for an IMU record of any format (the CSV reader
+                                    :func:`strapdown.io.imu_csv.read_imu` applies
+                                    the same rules, naming the line)
 :func:`check_gnss_frame`            lat/lon in radians (settled by the velocity
                                     columns), |lat| > 90°, lon outside [-180, 360]°,
                                     alt outside [-1000, 1e5] m, fixes that move far
@@ -24,26 +24,29 @@ function                            what it refuses (or warns about)
                                     the scatter, radians suggested by σ only
 :func:`check_init_against_gnss`     the first fix farther from ``--init`` than
                                     :data:`INIT_DISTANCE` + speed × time to the fix
-:func:`check_output_not_input`      an output path that is (or is the same file as)
-                                    an input
 ==================================  ===============================================
+
+The checks of output paths (an output that is an input, a missing folder, a wrong
+extension) are in :mod:`strapdown.io.atomic`.
 """
 from __future__ import annotations
 
 import math
 import os
-from collections.abc import Iterable, Mapping, Sequence
-from pathlib import Path
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from strapdown.errors import InputError, OptionError
+from strapdown.errors import InputError
+from strapdown.io._csv_header import _fmt
+
 
 __all__ = ["MAX_SPEED", "ALT_RANGE", "INIT_DISTANCE", "INIT_SPEED_FLOOR", "SIGMA_SCATTER_RATIO",
            "check_imu", "check_gnss_frame", "check_init_against_gnss",
-           "check_output_not_input", "robust_scatter"]
+           "robust_scatter", "units_problem",
+           "MAX_RATE", "MAX_ACCEL", "MIN_MEDIAN_ACCEL", "MAX_MEDIAN_ACCEL"]
 
 #: Largest plausible speed [m/s] of a vehicle this toolkit navigates: Mach 6, above every
 #: aircraft (SR-71 about 1000 m/s, X-15 2020 m/s) and far below orbital speed (7.9 km/s),
@@ -77,6 +80,20 @@ BASELINE = 10.0
 #: Mean Earth radius [m] (IUGG) for distances between positions.
 R_EARTH = 6371008.8
 
+#: Largest plausible angular rate [rad/s] (50 rad/s ≈ 2900 deg/s).
+MAX_RATE = 50.0
+#: Largest plausible specific force implied by velocity increments [m/s²] (≈ 200 g).
+MAX_ACCEL = 2000.0
+#: A median |f| (rates) or |dv| / dt (increments) below this [m/s²] suggests wrong units
+#: (g) or the wrong kind: every real record at rest or moving has a median near g.
+MIN_MEDIAN_ACCEL = 2.0
+#: A median |f| above this [m/s²] (about 3 g: no vehicle, walk or aircraft record keeps
+#: more than 3 g for half its samples; 1000x too large forces give 1000 g) says wrong units
+#: or, for increments, rates under increment headers (100 g at 100 Hz).
+MAX_MEDIAN_ACCEL = 30.0
+#: Standard gravity [m/s²], the scale of the median checks.
+G = 9.80665
+
 _RAD = math.pi / 180.0
 
 
@@ -89,7 +106,7 @@ def _num(x: float) -> str:
 def check_imu(imu: Any, file: str | os.PathLike | None = None) -> None:
     """Refuse an IMU record whose units or kind are implausible (any format).
 
-    The rules of :func:`strapdown.io.imu_csv.units_problem` (median specific force
+    The rules of :func:`units_problem` (median specific force
     near g; per-sample limits on rate and force), on :class:`~strapdown.io.ImuData`
     after the reader's conversion (SI, FRD axes): the same check for the CSV reader
     and for every other format that :func:`strapdown.io.load.load_imu` reads.
@@ -106,7 +123,6 @@ def check_imu(imu: Any, file: str | os.PathLike | None = None) -> None:
     InputError
         Naming the file, the column (our FRD name) and the sample.
     """
-    from strapdown.io.imu_csv import units_problem
     cols = imu.columns
     values = [imu.gyro[:, k] for k in range(3)] + [imu.accel[:, k] for k in range(3)]
     got = units_problem(imu.kind, imu.t, values, cols, f"samples 0-{len(imu) - 1}")
@@ -117,6 +133,149 @@ def check_imu(imu: Any, file: str | os.PathLike | None = None) -> None:
     name = file if file is not None else imu.source
     raise InputError(where + message + " [columns named after the conversion to FRD]",
                      file=None if name is None else os.fspath(name), column=cols[k])
+
+
+def _first_over(values: np.ndarray, limit: float) -> int | None:
+    over = np.abs(values) > limit
+    return int(np.argmax(over)) if over.any() else None
+
+
+def units_problem(kind: str, t: np.ndarray, values: Sequence[np.ndarray],
+                  cols: Sequence[str], span: str = "the record"
+                  ) -> tuple[int, int | None, str] | None:
+    """The first unit or kind implausibility of IMU samples, or None.
+
+    One rule set for every IMU format (the CSV reader and
+    :func:`strapdown.io.plausibility.check_imu`). With ``f`` the specific force
+    (rates) or ``dv / dt`` (increments over the median interval ``dt``), a real
+    record -- at rest, in a car, a walk, an aircraft -- has a median ``|f|`` close
+    to ``g``; outside ``[MIN_MEDIAN_ACCEL, MAX_MEDIAN_ACCEL]`` the unit or the kind
+    is wrong (increments: only above; a zero-g increments record is accepted):
+
+    * increments with ``median |dv| ~ g`` (``g/3 .. 3 g``): specific forces
+      [m/s²] under ``dv_*`` headers (a rates file; ``|dv| / dt`` would be
+      ``g / dt``, 100 g at 100 Hz);
+    * rates with ``median |f| / dt ~ g``: velocity increments under ``accel_*``
+      headers;
+    * otherwise the ratio to ``g`` names the likely unit (1000: mm/s², 100: mg
+      or gal, 3.3: ft/s², 0.1: g).
+
+    Then per sample: ``|ω| > MAX_RATE`` (deg/s?) and ``|f| > MAX_ACCEL`` (about
+    200 g; rates: also for each accelerometer axis).
+
+    Parameters
+    ----------
+    kind
+        ``"rates"`` or ``"increments"``.
+    t
+        Sample times [s].
+    values
+        The six columns (gyro x, y, z, accel x, y, z) in SI units.
+    cols
+        Their names, for the messages.
+    span
+        Where the rows are (``"lines 2-1001"``), for whole-record messages.
+
+    Returns
+    -------
+    (k, row, message) or None
+        Index into ``cols`` of the column to name, the 0-based sample of the
+        problem (None for a whole-record one) and the message.
+    """
+    dt = np.diff(t)
+    if kind == "rates":
+        got = _rate_problem(kind, dt, values, cols, range(3)) \
+            or _median_problem(kind, dt, values, cols, span)
+    else:
+        got = _median_problem(kind, dt, values, cols, span) \
+            or _rate_problem(kind, dt, values, cols, range(3))
+    return got or _rate_problem(kind, dt, values, cols, range(3, 6))
+
+
+def _median_problem(kind: str, dt: np.ndarray, values: Sequence[np.ndarray],
+                    cols: Sequence[str], span: str) -> tuple[int, int | None, str] | None:
+    """The whole-record rule of :func:`units_problem` (median specific force)."""
+    dt_med = float(np.median(dt)) if dt.size else math.nan
+    if kind == "rates":
+        f = np.sqrt(values[3] ** 2 + values[4] ** 2 + values[5] ** 2)
+    else:
+        f = np.sqrt(values[3][1:] ** 2 + values[4][1:] ** 2 + values[5][1:] ** 2)
+    if f.size:
+        med = float(np.median(f))
+        f_med = med if kind == "rates" else med / dt_med
+        if kind == "increments" and f_med > MAX_MEDIAN_ACCEL and G / 3 <= med <= 3 * G:
+            return 3, None, (
+                f"{', '.join(cols[3:])}: median |dv| = {med:.4g} m/s over the median "
+                f"interval {dt_med:.4g} s is {f_med:.4g} m/s² = {f_med / G:.3g} g over {span}; "
+                f"a median |dv| close to g ({G:g}) says these are specific forces [m/s²] "
+                "and angular rates [rad/s], not increments: name the columns accel_x, "
+                "accel_y, accel_z and gyro_x, gyro_y, gyro_z (a rates file)")
+        if kind == "rates" and f_med < MIN_MEDIAN_ACCEL and math.isfinite(dt_med) \
+                and G / 3 <= med / dt_med <= 3 * G:
+            return 3, None, (
+                f"{', '.join(cols[3:])}: median |f| = {med:.4g} m/s² is {med / dt_med:.4g} "
+                f"m/s² = {med / dt_med / G:.3g} g when divided by the median interval "
+                f"{dt_med:.4g} s over {span}: these look like velocity increments [m/s] "
+                "(and angle increments [rad]), not rates: name the columns dv_x, dv_y, dv_z "
+                "and dtheta_x, dtheta_y, dtheta_z (an increments file)")
+        # increments: only the upper side (a zero-g or noise-only increments record is
+        # legitimate, and has been accepted since the first release)
+        low = f_med < MIN_MEDIAN_ACCEL and kind == "rates"
+        if (low or f_med > MAX_MEDIAN_ACCEL) and math.isfinite(f_med):
+            unit = "m/s²" if kind == "rates" else "m/s"
+            what = "|f|" if kind == "rates" else "|dv| / dt"
+            looks, declare = _unit_hint(f_med / G, kind)
+            return 3, None, (
+                f"accelerometer columns {', '.join(cols[3:])}: median {what} = {f_med:.4g} "
+                f"m/s² = {f_med / G:.4g} g over {span}, "
+                f"{'below' if low else 'above'} {MIN_MEDIAN_ACCEL if low else MAX_MEDIAN_ACCEL:g} "
+                f"m/s²: {looks}; expected {unit} (about 9.8 m/s² at "
+                f"rest; {declare})")
+    return None
+
+
+def _rate_problem(kind: str, dt: np.ndarray, values: Sequence[np.ndarray],
+                  cols: Sequence[str], axes: range) -> tuple[int, int | None, str] | None:
+    """The per-sample limits of :func:`units_problem` for the columns ``axes``."""
+    for k in (k for k in axes if k < 3):
+        x = values[k] if kind == "rates" else values[k][1:] / dt
+        r = _first_over(x, MAX_RATE)
+        if r is not None:
+            if kind == "rates":
+                return k, r, (f"{cols[k]} = {_fmt(x[r])} rad/s: |ω| > {MAX_RATE:g} rad/s "
+                              "looks like deg/s; expected rad/s (declare the unit with "
+                              "--gyro-unit deg/s)")
+            return k, r + 1, (
+                f"{cols[k]} = {_fmt(values[k][r + 1])} rad over dt = {dt[r]:.6g} s is "
+                f"{abs(x[r]):.4g} rad/s > {MAX_RATE:g} rad/s: increment too large for its "
+                "interval (deg instead of rad, or rates instead of increments?); expected "
+                "rad")
+    for k in (k for k in axes if k >= 3):
+        x = values[k] if kind == "rates" else values[k][1:] / dt
+        r = _first_over(x, MAX_ACCEL)
+        if r is not None:
+            if kind == "rates":
+                return k, r, (f"{cols[k]} = {_fmt(x[r])} m/s²: |f| > {MAX_ACCEL:g} m/s² "
+                              f"({MAX_ACCEL / G:.0f} g) is no real specific force; wrong "
+                              "units? expected m/s² (declare the unit with --accel-unit)")
+            return k, r + 1, (
+                f"{cols[k]} = {_fmt(values[k][r + 1])} m/s over dt = {dt[r]:.6g} s is "
+                f"{abs(x[r]):.4g} m/s² > {MAX_ACCEL:g} m/s²: increment too large for its "
+                "interval (wrong units, or rates instead of increments?); expected m/s")
+    return None
+
+
+def _unit_hint(ratio: float, kind: str) -> tuple[str, str]:
+    """What a median specific force of ``ratio`` g suggests, and how to declare it."""
+    inc = kind == "increments"
+    table = ((700.0, 1400.0, "mm/s" if inc else "mm/s²", "mm/s" if inc else "'0.001 m/s^2'"),
+             (70.0, 140.0, "mg or gal (cm/s²)", "mg" if not inc else "'0.00980665 m/s'"),
+             (2.5, 4.5, "ft/s" if inc else "ft/s²", "ft/s" if inc else "ft/s^2"),
+             (0.05, 0.2, "g", "g"))
+    for lo, hi, unit, option in table:
+        if lo <= ratio <= hi:
+            return f"looks like {unit}", f"declare it with --accel-unit {option}"
+    return "wrong units or scale factor", "declare the unit with --accel-unit"
 
 
 # ------------------------------------------------------------------------------ GNSS
@@ -386,40 +545,3 @@ def check_init_against_gnss(pva0: Mapping[str, float] | Sequence[float], gnss: p
         f"{INIT_SPEED_FLOOR:g} m/s) x {_num(elapsed)} s to that fix): a wrong {init_source} "
         f"or fixes of another place{hint}",
         file=None if gnss_file is None else os.fspath(gnss_file), column="lat")
-
-
-# ------------------------------------------------------------------------------ outputs
-def _same(a: Path, b: Path) -> bool:
-    try:
-        if a.exists() and b.exists():
-            return os.path.samefile(a, b)
-    except OSError:
-        pass
-    try:
-        return a.resolve() == b.resolve()
-    except (OSError, RuntimeError):      # a symbolic-link loop: the reader reports it
-        return os.path.abspath(a) == os.path.abspath(b)
-
-
-def check_output_not_input(out: str | os.PathLike | None,
-                           inputs: Iterable[str | os.PathLike | None],
-                           option: str = "--out") -> None:
-    """Refuse an output path that is one of the inputs (writing it would destroy it).
-
-    Equal after :meth:`pathlib.Path.resolve` (symbolic links, ``..``), or the same
-    file by :func:`os.path.samefile` (hard links) when both exist.
-
-    Raises
-    ------
-    OptionError
-        ``option '--out': ... is the input --imu file ...``.
-    """
-    if out is None:
-        return
-    o = Path(out)
-    for inp in inputs:
-        if inp is None:
-            continue
-        if _same(o, Path(inp)):
-            raise OptionError(f"{os.fspath(out)} is an input file ({os.fspath(inp)}): choose "
-                              "another output name (the input is never overwritten)", option)

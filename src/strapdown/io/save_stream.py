@@ -23,7 +23,7 @@ no partial file is ever left under ``path``.
 
 :class:`TableStream` does the same for a table of numbers with at most one text
 column (the per-epoch sidecars of ``strapdown navigate``): the bytes of
-:func:`strapdown.io._csv.write_csv_atomic` (``%.17g``) of the whole frame, whatever
+:func:`strapdown.io._csv_write.write_csv_atomic` (``%.17g``) of the whole frame, whatever
 the pieces.
 """
 from __future__ import annotations
@@ -36,7 +36,7 @@ import numpy as np
 import pandas as pd
 
 from strapdown.errors import OptionError
-from strapdown.io._csv import _csv_quote, atomic_binary
+from strapdown.io._csv_write import _csv_quote, atomic_binary
 from strapdown.io.save import SOLUTION_SUFFIXES
 
 __all__ = ["SolutionStream", "TableStream", "PARQUET_ROW_GROUP"]
@@ -204,7 +204,7 @@ class SolutionStream(_Stream):
 
 
 class TableStream(_Stream):
-    """A CSV table written in pieces: the bytes :func:`~strapdown.io._csv.write_csv_atomic`
+    """A CSV table written in pieces: the bytes :func:`~strapdown.io._csv_write.write_csv_atomic`
     (``%.17g``, no index) writes for the concatenated frame.
 
     The header (``names``) is written when the stream opens, so a stream closed without

@@ -41,8 +41,10 @@ from strapdown.errors import InputError
 from strapdown.io.plausibility import ALT_RANGE, MAX_SPEED
 from strapdown.io.timescale import time_scale_comment, time_scale_from_comments
 
-from strapdown.io._csv import (CsvTable, _check_min_rows, _fmt, _shorten, check_increasing,
-                               write_columns_atomic)
+from strapdown.io._csv import _check_min_rows, check_increasing
+from strapdown.io._csv_header import _fmt, _shorten
+from strapdown.io._csv_table import CsvTable
+from strapdown.io._csv_write import write_columns_atomic
 
 __all__ = ["TRAJECTORY_COLUMNS", "STATE_COLUMNS", "QUAT_COLUMNS", "INIT_FIELDS",
            "write_trajectory", "read_trajectory", "parse_init", "parse_init_partial"]

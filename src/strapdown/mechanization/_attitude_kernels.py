@@ -60,7 +60,7 @@ _COS_PITCH_MIN = 1e-6
 
 
 # --------------------------------------------------------------------------- scalar helpers
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def _rate(poly, tau):
     """ω(τ) = Σ_j poly[j] τ^j by Horner's rule."""
     d = poly.shape[0] - 1
@@ -205,7 +205,7 @@ def _deriv(rep, s, wx, wy, wz, rx, ry, rz):
 
 
 # --------------------------------------------------------------------------- steps
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def _rk_step(rep, s, k1, t0, hs, poly, rx, ry, rz, tab_c, tab_a, tab_b):
     """One explicit Runge–Kutta step (<= 4 stages) from s with k1 = Z(t0, s) given."""
     ns = tab_b.shape[0]
@@ -246,7 +246,7 @@ def _zcols(rep, t):
     return t
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def _apply_rotvec(y, px, py, pz, rx, ry, rz, h):
     """q_rb <- q(-w_ref h) ⊗ q_rb ⊗ q(φ), normalized, in y[0:4]."""
     e0, e1, e2, e3 = _q_from_rv(px, py, pz)
@@ -439,7 +439,7 @@ def attitude_update_nb(rep, method, y, hist, n_hist, poly, dtheta, coeffs, w_ref
     if rep == REP_ROTVEC:
         px, py, pz = s[0], s[1], s[2]
         if is_pc:
-            _rebase(hist, n_hist, px, py, pz)
+            _rebase(rep, hist, n_hist, px, py, pz)
         _apply_rotvec(y, px, py, pz, rx, ry, rz, h)
     else:
         for i in range(9):
@@ -447,7 +447,7 @@ def attitude_update_nb(rep, method, y, hist, n_hist, poly, dtheta, coeffs, w_ref
     return n_hist if is_pc else 0
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def _store(rep, y, s, step):
     """On failure: write the last good state (EULER/DCM/QUAT) back to y."""
     if rep != REP_ROTVEC:
@@ -455,9 +455,13 @@ def _store(rep, y, s, step):
             y[i] = s[i]
 
 
-@njit(cache=True, inline='always')
-def _rebase(hist, n_hist, px, py, pz):
-    """Re-express the ROTVEC history relative to the body at the end of the interval."""
+@njit(cache=True)
+def _rebase(rep, hist, n_hist, px, py, pz):
+    """Re-express the ROTVEC history relative to the body at the end of the interval.
+
+    ``rep`` is ``REP_ROTVEC`` (the only caller's branch): passed on to :func:`_deriv` as the
+    run-time integer, so that ``_deriv`` is compiled once, not a second time for the
+    literal constant."""
     e0, e1, e2, e3 = _q_from_rv(px, py, pz)
     hist[0, 0] = 0.0
     hist[0, 1] = 0.0
@@ -467,7 +471,7 @@ def _rebase(hist, n_hist, px, py, pz):
         b0, b1, b2, b3 = _qmul(e0, -e1, -e2, -e3, a0, a1, a2, a3)
         qx, qy, qz = _rv_from_q(b0, b1, b2, b3)
         s = (qx, qy, qz, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        zj, ok = _deriv(REP_ROTVEC, s, hist[j, 3], hist[j, 4], hist[j, 5], 0.0, 0.0, 0.0)
+        zj, ok = _deriv(rep, s, hist[j, 3], hist[j, 4], hist[j, 5], 0.0, 0.0, 0.0)
         hist[j, 0] = qx
         hist[j, 1] = qy
         hist[j, 2] = qz

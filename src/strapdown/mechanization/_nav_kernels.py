@@ -89,7 +89,7 @@ S_WDAMP = 87     # forward-link correction of the frame rate, north and east com
 STATE_SIZE = S_WDAMP + 2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _rot(q0, q1, q2, q3, x, y, z):
     """``mat_from_quat(q) @ [x, y, z]`` without forming the matrix."""
     # v + 2 w (u x v) + 2 u x (u x v), u the vector part
@@ -99,14 +99,14 @@ def _rot(q0, q1, q2, q3, x, y, z):
     return x + q0 * tx + ux, y + q0 * ty + uy, z + q0 * tz + uz
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _normal_gravity(sl2, alt):
     g0 = GE * (1.0 + K_SOMIGLIANA * sl2) / np.sqrt(1.0 - E2 * sl2)
     return g0 * (1.0 - 2.0 / A * (1.0 + F + M_RATIO - 2.0 * F * sl2) * alt
                  + 3.0 * alt * alt / (A * A))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _position_weights(h, h0, have_prev):
     """Weights of ``v_k, v_{k-1}, v_{k-2}`` in ``int v dt`` over the last interval.
 
@@ -121,7 +121,7 @@ def _position_weights(h, h0, have_prev):
             -h * h * h / (6.0 * h0 * (h + h0)))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _external_height_mid(state, he):
     """External height at the middle of the update interval (mean of its ends).
 
@@ -135,7 +135,7 @@ def _external_height_mid(state, he):
     return he
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _external_velocity_mid(state, vn_e, ve_e):
     """External NED horizontal velocity at the interval's middle (as :func:`_external_height_mid`)."""
     pn, pe = state[S_VEXT_PREV], state[S_VEXT_PREV + 1]
@@ -186,7 +186,7 @@ def _increments(dth, dv, base, n, coeffs):
     return phi0, phi1, phi2, dvb0, dvb1, dvb2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _rotvec_attitude(state, phi0, phi1, phi2, z0, z1, z2):
     """``q+ = q(-zeta) ⊗ q ⊗ q(phi)``, normalized (Savage eq. 7.1.2-6 in quaternion form)."""
     a0, a1, a2, a3 = _qrv(phi0, phi1, phi2)
@@ -415,7 +415,7 @@ def run_ned(state, opts, params, t, dth, dv, wr, h_ext, v_ext, coeffs, mat_inc, 
     return n_up
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _write_row(out, k, state, lat, lon, alt, vn, ve, vd, q0, q1, q2, q3):
     out[k, 0] = state[S_T]
     out[k, 1] = lat

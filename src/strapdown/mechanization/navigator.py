@@ -198,7 +198,8 @@ class NavigatorConfig:
         """
         import re
 
-        from ..config import ConfigError, Spec, locate, validate
+        from ..config import ConfigError, Spec, validate
+        from ..config.files import locate
 
         known = {f.name: f for f in fields(cls)}
 
@@ -371,9 +372,10 @@ class Navigator:
         interval is not corrected); a reference at a lower rate is brought to
         the sample times by :func:`resample_reference`.
         """
-        t = np.ascontiguousarray(t, dtype=float).reshape(-1)
-        gyro = np.ascontiguousarray(gyro, dtype=float).reshape(-1, 3)
-        accel = np.ascontiguousarray(accel, dtype=float).reshape(-1, 3)
+        # writable too: a read-only array would compile the kernels a second time
+        t = np.require(t, dtype=float, requirements="CW").reshape(-1)
+        gyro = np.require(gyro, dtype=float, requirements="CW").reshape(-1, 3)
+        accel = np.require(accel, dtype=float, requirements="CW").reshape(-1, 3)
         if not (len(t) == len(gyro) == len(accel)):
             raise ValueError("t, gyro and accel must have the same number of rows")
         damped = self.config.altitude == "damped"

@@ -423,6 +423,59 @@ def _imu_at(t, c, ct, cs, cc, cn, grav, s):
     return wx, wy, wz, fx, fy, fz
 
 
+@njit(cache=True)
+def _increments_block(jb, stride, nblocks, t, out, pt, pc, pev, ev, opt, ct, cs, cc, cn,
+                      rule_n, rule_m, glx, glw, grav):
+    """The samples of block ``jb`` of :func:`increments` (a serial kernel of its own:
+    the parallel loop only calls it, so its parfor compile stays small)."""
+    n = t.shape[0]
+    last_piece = pt.shape[0] - 2
+    last_cell = ct.shape[0] - 2
+    s = scratch()
+    i0 = (jb * stride) % nblocks * BLOCK
+    i1 = min(n - 1, i0 + BLOCK)
+    k = find(pt, t[i0])
+    c = find(ct, t[i0])
+    for i in range(i0, i1):
+        ta = t[i]
+        tb = t[i + 1]
+        a0 = a1 = a2 = a3 = a4 = a5 = 0.0
+        a = ta
+        while True:
+            while k < last_piece and pt[k + 1] <= a:
+                k += 1
+            if k < last_piece and pt[k + 1] < tb:
+                b = pt[k + 1]
+            else:
+                b = tb
+            load_piece(k, pt, pc, pev, ev, opt, s)
+            nn = rule_n[k]
+            mm = rule_m[k]
+            hs = (b - a) / mm
+            for jm in range(mm):
+                for q in range(nn):
+                    tq = a + hs * (jm + glx[nn, q])
+                    while c < last_cell and ct[c + 1] <= tq:
+                        c += 1
+                    wq = hs * glw[nn, q]
+                    wx, wy, wz, fx, fy, fz = _imu_at(tq, c, ct, cs, cc, cn, grav, s)
+                    a0 += wq * wx
+                    a1 += wq * wy
+                    a2 += wq * wz
+                    a3 += wq * fx
+                    a4 += wq * fy
+                    a5 += wq * fz
+            if b >= tb:
+                break
+            a = b
+        out[i + 1, 0] = a0
+        out[i + 1, 1] = a1
+        out[i + 1, 2] = a2
+        out[i + 1, 3] = a3
+        out[i + 1, 4] = a4
+        out[i + 1, 5] = a5
+
+
 @njit(cache=True, parallel=True)
 def increments(t, out, pt, pc, pev, ev, opt, ct, cs, cc, cn, rule_n, rule_m, glx, glw,
                grav):
@@ -431,59 +484,18 @@ def increments(t, out, pt, pc, pev, ev, opt, ct, cs, cc, cn, rule_n, rule_m, glx
     Each sample interval is split at the piece boundaries inside it; each part
     is integrated by composite Gauss-Legendre quadrature with the rule of its
     piece (``rule_m[k]`` sub-intervals of ``rule_n[k]`` nodes; ``glx``/``glw``
-    nodes in (0, 1) and weights summing to 1 by node count).
+    nodes in (0, 1) and weights summing to 1 by node count). The blocks of
+    :data:`BLOCK` samples run in parallel (:func:`_increments_block`).
     """
     n = t.shape[0]
     for j in range(6):
         out[0, j] = 0.0
     nblocks = (n - 1 + BLOCK - 1) // BLOCK
     stride = spread_stride(nblocks)
-    last_piece = pt.shape[0] - 2
-    last_cell = ct.shape[0] - 2
     for jb in prange(nblocks):
-        s = scratch()
-        i0 = (jb * stride) % nblocks * BLOCK
-        i1 = min(n - 1, i0 + BLOCK)
-        k = find(pt, t[i0])
-        c = find(ct, t[i0])
-        for i in range(i0, i1):
-            ta = t[i]
-            tb = t[i + 1]
-            a0 = a1 = a2 = a3 = a4 = a5 = 0.0
-            a = ta
-            while True:
-                while k < last_piece and pt[k + 1] <= a:
-                    k += 1
-                if k < last_piece and pt[k + 1] < tb:
-                    b = pt[k + 1]
-                else:
-                    b = tb
-                load_piece(k, pt, pc, pev, ev, opt, s)
-                nn = rule_n[k]
-                mm = rule_m[k]
-                hs = (b - a) / mm
-                for jm in range(mm):
-                    for q in range(nn):
-                        tq = a + hs * (jm + glx[nn, q])
-                        while c < last_cell and ct[c + 1] <= tq:
-                            c += 1
-                        wq = hs * glw[nn, q]
-                        wx, wy, wz, fx, fy, fz = _imu_at(tq, c, ct, cs, cc, cn, grav, s)
-                        a0 += wq * wx
-                        a1 += wq * wy
-                        a2 += wq * wz
-                        a3 += wq * fx
-                        a4 += wq * fy
-                        a5 += wq * fz
-                if b >= tb:
-                    break
-                a = b
-            out[i + 1, 0] = a0
-            out[i + 1, 1] = a1
-            out[i + 1, 2] = a2
-            out[i + 1, 3] = a3
-            out[i + 1, 4] = a4
-            out[i + 1, 5] = a5
+        # int64 either way: the parallel loop's index is uint64, its typing pass int64
+        _increments_block(np.int64(jb), stride, nblocks, t, out, pt, pc, pev, ev, opt, ct,
+                          cs, cc, cn, rule_n, rule_m, glx, glw, grav)
 
 
 @njit(cache=True)
@@ -541,12 +553,22 @@ def _deg_mod360(a):
     return m - 360.0 if m >= 360.0 else m
 
 
-@njit(cache=True)
 def navigation(t, out, pt, pc, pev, ev, opt, ct, cs, cc, cn):
     """Navigation truth at ``t`` into ``out[:NAV_COLS, i]`` (one row per column):
     ``lat, lon`` [deg], ``alt`` [m], ``VN, VE, VD`` [m/s], ``roll`` [deg, (-180, 180]],
     ``pitch`` [deg], ``heading`` [deg, [0, 360)], ``q_nb = q_z(yaw) q_y(pitch) q_x(roll)``
-    (scalar first, ``q_w >= 0``)."""
+    (scalar first, ``q_w >= 0``).
+
+    ``t`` is passed on as a writable contiguous float64 array (a copy only when it is not
+    one), so that a read-only ``t`` does not compile :func:`_navigation_nb` a second time.
+    """
+    _navigation_nb(np.require(t, dtype=np.float64, requirements="CW"), out, pt, pc, pev, ev,
+                   opt, ct, cs, cc, cn)
+
+
+@njit(cache=True)
+def _navigation_nb(t, out, pt, pc, pev, ev, opt, ct, cs, cc, cn):
+    """The kernel of :func:`navigation`."""
     s = scratch()
     k = 0
     c = 0
@@ -741,14 +763,22 @@ def build_cells(bounds, piece, pt, pc, pev, ev, opt, bw, lat0, lon0, h0, xs, v2c
                 ct2 = np.empty(cap2 + 1)
                 cs2 = np.empty((cap2, 3))
                 cc2 = np.empty((cap2, 3, nc))
-                ct2[:ncell + 1] = ct[:ncell + 1]
-                cs2[:ncell] = cs[:ncell]
-                cc2[:ncell] = cc[:ncell]
+                # element loops, not slice assignments from arrays: those make numba
+                # compile its shape-mismatch error message (seconds of compile per rank)
+                for i in range(ncell + 1):
+                    ct2[i] = ct[i]
+                for i in range(ncell):
+                    for j in range(3):
+                        cs2[i, j] = cs[i, j]
+                        for m in range(nc):
+                            cc2[i, j, m] = cc[i, j, m]
                 ct, cs, cc, cap = ct2, cs2, cc2, cap2
             cs[ncell, 0] = la
             cs[ncell, 1] = lo
             cs[ncell, 2] = ha
-            cc[ncell] = ocoef
+            for j in range(3):
+                for m in range(nc):
+                    cc[ncell, j, m] = ocoef[j, m]
             ct[ncell + 1] = b
             ncell += 1
             la, lo, ha = lb, ob, hb

@@ -127,7 +127,7 @@ def _transfer_tables(page: ReportPage, result: Mapping[str, Any]) -> None:
 # ----------------------------------------------------------------------------- allan
 def _allan_figure(axes: Mapping[str, Any], fit: Mapping[str, Any], sensor: str):
     """ADEV in the catalogue unit of the fitted-term table (deg/h, ug)."""
-    from ..analysis.allan import adev_display_unit
+    from ..analysis.allan_plot import adev_display_unit
 
     go = require_plotly()
     fig = go.Figure()

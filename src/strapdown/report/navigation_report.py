@@ -167,7 +167,7 @@ def gnss_outages(gnss: pd.DataFrame | None, factor: float = 2.0) -> list[tuple[f
 
 def write_sensor_errors_csv(sensor_errors: pd.DataFrame, path: str | os.PathLike) -> Path:
     """``t`` and the sensor-error columns (SI units, header), written atomically."""
-    from ..io._csv import write_csv_atomic
+    from ..io._csv_write import write_csv_atomic
 
     frame = _by_time(sensor_errors).reset_index()
     write_csv_atomic(frame, path, "%.10g")

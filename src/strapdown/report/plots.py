@@ -3,6 +3,16 @@
 Every function returns a new :class:`matplotlib.figure.Figure` (not shown;
 close it with ``matplotlib.pyplot.close`` or let :func:`strapdown.report.figure_png`
 render it). Intervals such as GNSS outages are shaded.
+
+One DataFrame convention for every helper: the frames are **indexed by time**
+``t`` [s], as everywhere in the package (:mod:`strapdown`), and the time axis of
+every plot is that index. The index need not be unique (the innovations have one
+row per measurement, several per epoch). A frame that carries ``t`` as a column
+instead -- e.g. :attr:`strapdown.estimation.integration.IntegrationResult.innovations`
+as it comes, or a CSV read without ``index_col="t"`` -- is refused with a
+``ValueError`` that names the fix, ``frame.set_index("t")``, rather than silently
+plotted against its row numbers; accepting both forms would leave a frame with a
+``t`` column *and* a time index ambiguous.
 """
 from __future__ import annotations
 
@@ -20,6 +30,18 @@ __all__ = ["errors_with_bounds", "estimates_vs_truth", "path_map", "nis_plot"]
 _SPAN = dict(color="tab:orange", alpha=0.18, lw=0)
 
 
+def _time(frame: pd.DataFrame, name: str) -> np.ndarray:
+    """The time index of ``frame`` [s] as float64; a ``t`` column is an error (see above)."""
+    if "t" in frame.columns:
+        raise ValueError(f"{name}: expected a frame indexed by time t [s], got a 't' column; "
+                         f"pass {name}.set_index('t')")
+    try:
+        return frame.index.to_numpy(dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a frame indexed by time t [s], got an index of "
+                         f"{frame.index.dtype}") from None
+
+
 def _shade(ax, spans: Sequence[tuple[float, float]], label: str | None) -> None:
     for i, (a, b) in enumerate(spans):
         ax.axvspan(a, b, label=label if i == 0 else None, **_SPAN)
@@ -35,9 +57,10 @@ def errors_with_bounds(err: pd.DataFrame, sigma: pd.DataFrame, columns: Sequence
     Parameters
     ----------
     err
-        Errors indexed by time (``columns`` in the units ``1/scale`` of ``unit``).
+        Errors indexed by time ``t`` [s] (``columns`` in the units ``1/scale`` of ``unit``).
     sigma
-        Filter σ indexed by time (``sigma_columns``, multiplied by ``sigma_scale``).
+        Filter σ indexed by time ``t`` [s] (``sigma_columns``, multiplied by
+        ``sigma_scale``); its times need not be those of ``err``.
     labels, unit, title
         Axis names, the unit shown, the figure title.
     spans
@@ -48,9 +71,9 @@ def errors_with_bounds(err: pd.DataFrame, sigma: pd.DataFrame, columns: Sequence
     """
     fig, axes = plt.subplots(len(columns), 1, figsize=(10, 2.3 * len(columns)), sharex=True)
     axes = np.atleast_1d(axes)
-    t_s = sigma.index.to_numpy(float)
+    t_e, t_s = _time(err, "err"), _time(sigma, "sigma")
     for k, (ax, c, sc, lab) in enumerate(zip(axes, columns, sigma_columns, labels)):
-        ax.plot(err.index, err[c].to_numpy() * scale, lw=0.8, color="tab:blue", label="error")
+        ax.plot(t_e, err[c].to_numpy() * scale, lw=0.8, color="tab:blue", label="error")
         s3 = 3.0 * sigma[sc].to_numpy() * sigma_scale
         ax.plot(t_s, s3, lw=0.8, color="tab:red", label="±3σ (filter)")
         ax.plot(t_s, -s3, lw=0.8, color="tab:red")
@@ -77,17 +100,24 @@ def errors_with_bounds(err: pd.DataFrame, sigma: pd.DataFrame, columns: Sequence
 def estimates_vs_truth(est: pd.DataFrame, sigma: pd.DataFrame, truth: pd.DataFrame,
                        columns: Sequence[str], labels: Sequence[str], unit: str, scale: float,
                        title: str, spans: Sequence[tuple[float, float]] = ()):
-    """One panel per column: estimate ±3σ and the truth, versus time (values times ``scale``)."""
+    """One panel per column: estimate ±3σ and the truth, versus time (values times ``scale``).
+
+    ``est``, ``sigma`` and ``truth`` are indexed by time ``t`` [s]; the σ band is drawn
+    at the times of ``est`` (σ interpolated linearly when its times differ).
+    """
     fig, axes = plt.subplots(len(columns), 1, figsize=(10, 2.3 * len(columns)), sharex=True)
     axes = np.atleast_1d(axes)
+    t, t_s, t_true = _time(est, "est"), _time(sigma, "sigma"), _time(truth, "truth")
     for k, (ax, c, lab) in enumerate(zip(axes, columns, labels)):
-        t = est.index.to_numpy(float)
         e = est[c].to_numpy() * scale
-        s3 = 3.0 * sigma[c].to_numpy() * scale
+        s_c = sigma[c].to_numpy()
+        if len(t_s) != len(t) or not np.array_equal(t_s, t):
+            s_c = np.interp(t, t_s, s_c)
+        s3 = 3.0 * s_c * scale
         ax.fill_between(t, e - s3, e + s3, color="tab:blue", alpha=0.15, lw=0,
                         label="estimate ±3σ")
         ax.plot(t, e, lw=0.9, color="tab:blue", label="estimate")
-        ax.plot(truth.index, truth[c].to_numpy() * scale, lw=1.2, color="k", ls="--",
+        ax.plot(t_true, truth[c].to_numpy() * scale, lw=1.2, color="k", ls="--",
                 label="truth (simulated)")
         _shade(ax, spans, "GNSS outage" if k == 0 else None)
         ax.set_ylabel(f"{lab} [{unit}]")
@@ -101,14 +131,22 @@ def estimates_vs_truth(est: pd.DataFrame, sigma: pd.DataFrame, truth: pd.DataFra
 
 def path_map(truth: pd.DataFrame, est: pd.DataFrame, gnss: pd.DataFrame | None = None,
              spans: Sequence[tuple[float, float]] = (), title: str = "Path"):
-    """Longitude/latitude map of the true and estimated path, intervals in ``spans`` marked."""
+    """Longitude/latitude map of the true and estimated path, intervals in ``spans`` marked.
+
+    ``truth``, ``est`` and ``gnss`` are indexed by time ``t`` [s] (the spans select the
+    rows of ``est`` by that index).
+    """
+    _time(truth, "truth")
+    t_est = _time(est, "est")
+    if gnss is not None:
+        _time(gnss, "gnss")
     fig, ax = plt.subplots(figsize=(8, 7))
     if gnss is not None and len(gnss):
         ax.plot(gnss["lon"], gnss["lat"], ".", ms=2, color="0.6", label="GNSS fixes")
     ax.plot(truth["lon"], truth["lat"], lw=1.5, color="k", label="truth")
     ax.plot(est["lon"], est["lat"], lw=0.9, color="tab:blue", ls="--", label="INS/GNSS")
     for i, (a, b) in enumerate(spans):
-        seg = est.loc[(est.index >= a) & (est.index <= b)]
+        seg = est.loc[(t_est >= a) & (t_est <= b)]
         ax.plot(seg["lon"], seg["lat"], lw=3.0, color="tab:orange",
                 label="GNSS outage" if i == 0 else None)
     ax.plot(truth["lon"].iloc[:1], truth["lat"].iloc[:1], "g^", ms=9, label="start")
@@ -127,16 +165,23 @@ def path_map(truth: pd.DataFrame, est: pd.DataFrame, gnss: pd.DataFrame | None =
 
 def nis_plot(innovations: pd.DataFrame, spans: Sequence[tuple[float, float]] = (),
              title: str = "Normalized innovation squared"):
-    """NIS of every measurement type versus time, with the χ² gate and rejected ones marked."""
+    """NIS of every measurement type versus time, with the χ² gate and rejected ones marked.
+
+    ``innovations``: one row per measurement, indexed by its time ``t`` [s] (several
+    rows per epoch), columns ``type, nis, threshold, accepted`` -- the innovations of
+    :func:`strapdown.estimation.integration.integrate` after ``.set_index("t")``.
+    """
+    t = _time(innovations, "innovations")
     fig, ax = plt.subplots(figsize=(10, 3.5))
     for kind, g in innovations.groupby("type"):
-        ax.semilogy(g["t"], g["nis"], ".", ms=3, label=f"{kind} NIS")
+        ax.semilogy(g.index.to_numpy(dtype=float), g["nis"], ".", ms=3, label=f"{kind} NIS")
         thr = g["threshold"].dropna()
         if len(thr):
             ax.axhline(float(thr.iloc[0]), ls=":", lw=1, color="0.3")
-    rej = innovations.loc[~innovations["accepted"].astype(bool)]
-    if len(rej):
-        ax.semilogy(rej["t"], rej["nis"], "rx", ms=7, label="rejected (χ² gate)")
+    rejected = ~innovations["accepted"].astype(bool).to_numpy()
+    if rejected.any():
+        ax.semilogy(t[rejected], innovations["nis"].to_numpy()[rejected], "rx", ms=7,
+                    label="rejected (χ² gate)")
     _shade(ax, spans, "GNSS outage")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("NIS")

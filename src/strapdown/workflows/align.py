@@ -10,7 +10,7 @@ the Kalman-filter fine alignment or its two-position variant
 INS trajectory (:mod:`strapdown.alignment.transfer`).
 
 Sensor class: ``imu_grade`` (a preset of :mod:`strapdown.imu.presets`, through
-:func:`strapdown.alignment.transfer.mems_grade`) and/or explicit values (ARW,
+:func:`strapdown.alignment.transfer_config.mems_grade`) and/or explicit values (ARW,
 VRW, 1σ gyro and accelerometer bias) set the noise and bias σ of the filters,
 the stationarity thresholds (:func:`strapdown.alignment.analytic.stationarity_limits`)
 and whether the gyros can gyrocompass (otherwise the analytic alignment
@@ -56,7 +56,8 @@ QUANTITY_OPTIONS = {"--arw": ("rad/s**0.5", "deg/sqrt(h)"), "--vrw": ("m/s**1.5"
 def parse_option_quantity(option: str, value: Any) -> float | None:
     """A quantity option (``"0.5 deg/sqrt(h)"`` or a bare number in the documented unit of
     :data:`QUANTITY_OPTIONS`) in SI; ``None`` stays ``None``. Errors name the option."""
-    from ..config import ConfigError, parse_quantity
+    from ..config import ConfigError
+    from ..config.units import parse_quantity
     if value is None:
         return None
     target, bare = QUANTITY_OPTIONS[option]
@@ -75,7 +76,7 @@ def sensor_class(imu_grade: str | None = None, arw: float | None = None,
     """Sensor class in SI (``arw, vrw, sigma_gyro_bias, sigma_accel_bias`` and, from a
     preset, the bias random walks): the preset's values overridden by the explicit ones;
     only the known keys are present."""
-    from ..alignment.transfer import mems_grade
+    from ..alignment.transfer_config import mems_grade
     from ..config import ConfigError
     out: dict[str, float] = {}
     if imu_grade is not None:
@@ -293,8 +294,8 @@ def run_align(imu_path: str | Path, lat: float | None, lon: float | None = 0.0,
     InputError / ValueError
         One line naming the file (file contents) or the option (bad values).
     """
-    from ..alignment.analytic import stationarity_limits
-    from ..io.plausibility import check_output_not_input
+    from ..alignment.stationarity import stationarity_limits
+    from ..io.atomic import check_output_not_input
     check_output_not_input(plot, [imu_path], "--plot")
     if method not in METHODS:
         raise ValueError(f"--method: expected one of {', '.join(METHODS)}, got {method!r}")
@@ -419,7 +420,7 @@ def run_transfer_align(imu_path: str | Path, reference_path: str | Path,
     ``position, velocity, attitude``. The MEMS grade: ``imu_grade`` (preset) and/or
     ``arw`` [rad/√s], ``vrw`` [m/s/√s], ``gyro_bias_sigma`` [rad/s],
     ``accel_bias_sigma`` [m/s²]; default
-    :data:`~strapdown.alignment.transfer.UNKNOWN_MEMS_GRADE` (pessimistic). The
+    :data:`~strapdown.alignment.transfer_config.UNKNOWN_MEMS_GRADE` (pessimistic). The
     reference σ: ``reference_sigma_pos`` [m], ``_vel`` [m/s], ``_att`` [rad].
     ``t_start``/``duration`` select the IMU interval [s].
 
@@ -427,7 +428,8 @@ def run_transfer_align(imu_path: str | Path, reference_path: str | Path,
     biases, the ``--init`` line at the end of the record, the rejection report
     (``rejections``), the health ``events`` and ``degraded`` with its ``warnings``.
     """
-    from ..alignment.transfer import MATCH_MODES, TransferConfig, transfer_align
+    from ..alignment.transfer import transfer_align
+    from ..alignment.transfer_config import MATCH_MODES, TransferConfig
     from ..io.trajectory_csv import read_trajectory
     for name, v in (("--lever-arm-sigma", sigma_lever_arm),
                     ("--mounting-sigma", sigma_mounting_deg)):
@@ -509,5 +511,5 @@ def run_transfer_align(imu_path: str | Path, reference_path: str | Path,
 
 
 def _increments(imu) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    from ..alignment.analytic import imu_increments
+    from ..alignment.imu_input import imu_increments
     return imu_increments(imu)

@@ -91,7 +91,7 @@ def _bench_errors(n: int, repeats: int) -> dict[str, Any]:
 
 
 def _bench_synthesis(n: int, repeats: int) -> dict[str, Any]:
-    from ..motion.profile import benchmark_synthesis
+    from ..motion.profile_benchmark import benchmark_synthesis
     return benchmark_synthesis(n, repeats=repeats)
 
 
@@ -107,7 +107,7 @@ def run_bench(samples: int = 2_000_000, coning_samples: int = 2, with_pyins: boo
     data: its API (increments + integrator) and its kernel alone.
     ``synthesis``: exact ideal increments of the shipped aircraft flight through
     ``Profile.imu_increments``, the path users call (repeated to at least
-    ``samples``; :func:`strapdown.motion.profile.benchmark_synthesis`).
+    ``samples``; :func:`strapdown.motion.profile_benchmark.benchmark_synthesis`).
     ``errors``: the full STIM300 error model applied to increments
     (:func:`strapdown.imu.benchmark_apply`).
     ``integration15`` / ``integration21``: INS/GNSS integration, 15 states with

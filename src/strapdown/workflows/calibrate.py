@@ -1,7 +1,7 @@
 """``strapdown calibrate accel|gyro|session|apply``: sensor calibration from a session.
 
 ``accel``, ``gyro`` and ``session`` read an IMU file (generic IMU CSV with rates,
-or the imucal session CSV -- :func:`strapdown.calibration.session.read_calibration_imu`)
+or the imucal session CSV -- :func:`strapdown.io.imucal.read_calibration_imu`)
 and a segments JSON (:func:`strapdown.calibration.session.read_segments`), run
 :func:`strapdown.calibration.session.calibrate_session` and write the triads asked
 for to a calibration TOML (:func:`strapdown.calibration.model.save_calibration`).
@@ -30,10 +30,12 @@ from typing import Any
 import numpy as np
 
 from ..calibration.model import ImuCalibration, load_calibration, save_calibration
-from ..calibration.session import (calibrate_session, read_calibration_imu,
-                                   read_calibration_input, read_segments, static_means)
+from ..calibration.session import calibrate_session, static_means
+from ..calibration.session_input import read_calibration_input
+from ..calibration.session_segments import read_segments
 from ..errors import OptionError
 from ..io.imu_csv import ImuData, write_imu
+from ..io.imucal import read_calibration_imu
 
 __all__ = ["run_calibrate", "run_apply", "session_checks", "DEFAULT_METHOD"]
 

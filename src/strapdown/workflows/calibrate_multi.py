@@ -34,7 +34,7 @@ import numpy as np
 from ..calibration.accel import local_gravity
 from ..calibration.model import ImuCalibration, save_calibration
 from ..calibration.multi_position import calibrate_accel_norm, calibrate_gyro_between_poses
-from ..calibration.session import read_calibration_input
+from ..calibration.session_input import read_calibration_input
 from ..calibration.static_detect import detect_static_intervals
 from ..errors import InputError, OptionError
 
@@ -105,7 +105,7 @@ def run_multi_position(imu_path: str | Path, out: str | Path | None = None, *,
         Unreadable input; no initial static interval; too few poses for the model;
         coplanar poses (named in the message).
     """
-    from ..io.plausibility import check_output_not_input
+    from ..io.atomic import check_output_not_input
     check_output_not_input(out, [imu_path])
     imu, _, notes = read_calibration_input(imu_path, rate=rate, accel_unit=accel_unit,
                                            gyro_unit=gyro_unit)

@@ -119,7 +119,7 @@ def run_reference(imu_path: str | Path, reference_path: str | Path,
     AlgorithmError
         The manoeuvre does not determine the parameters (named).
     """
-    from ..io.plausibility import check_output_not_input
+    from ..io.atomic import check_output_not_input
     check_output_not_input(out, [imu_path, reference_path])
     # the options first: a bad vector is named before the records are read
     lever_arm_m = _vector(lever_arm, "--lever-arm")

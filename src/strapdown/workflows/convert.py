@@ -28,9 +28,9 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError, OptionError
-from ..io._csv import atomic_text
+from ..io._csv_write import atomic_text
 from ..io.load import ImuOptions, data_kind, load_gnss, load_imu, load_trajectory
-from ..io.plausibility import check_output_not_input
+from ..io.atomic import check_output_not_input
 from ..io.save import write_parquet_atomic, write_solution
 
 __all__ = ["KINDS", "run_convert"]

@@ -70,7 +70,7 @@ from ..earth import radii_of_curvature
 from ..estimation.integration import IntegrationConfig, IntegrationResult, integrate
 from ..estimation.sensor_noise import SensorNoise, noise_from_preset
 from ..imu import ImuModel, TriadErrors
-from ..io._csv import write_csv_atomic
+from ..io._csv_write import write_csv_atomic
 from ..io.trajectory_csv import write_trajectory
 from ..mechanization.navigator import NavigatorConfig, navigate
 from ..motion.aiding import simulate_aiding
@@ -552,7 +552,7 @@ def _figures(run: FlightRun, closed_coning: dict[str, pd.Series] | None) -> dict
             "Scale factors: estimate ±3σ and simulated truth", span)
     figs["map"] = plots.path_map(run.truth(thin.index.to_numpy()), thin, run.gnss, span,
                                  "Path (the GNSS outage in orange)")
-    figs["nis"] = plots.nis_plot(res.innovations, span)
+    figs["nis"] = plots.nis_plot(res.innovations.set_index("t"), span)
     if closed_coning:
         fig, ax = plt.subplots(figsize=(8, 5))
         for label, s in closed_coning.items():

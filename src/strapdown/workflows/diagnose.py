@@ -56,9 +56,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..config import ConfigError, Spec, load_config
+from ..config import ConfigError, Spec
+from ..config.files import load_config
 from ..errors import InputError
-from ..io._csv import CsvTable, check_increasing, write_csv_atomic
+from ..io._csv import check_increasing
+from ..io._csv_table import CsvTable
+from ..io._csv_write import write_csv_atomic
 from ..io.atomic import check_output_path
 from ..io.trajectory_csv import parse_init, write_trajectory
 from ..mechanization.navigator import NavigatorConfig

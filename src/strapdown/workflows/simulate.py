@@ -41,15 +41,17 @@ import numpy as np
 import pandas as pd
 
 from .. import __version__
-from ..config import ConfigError, Spec, locate, validate
+from ..config import ConfigError, Spec, validate
+from ..config.files import locate
 from ..errors import InputError
 from ..imu import ImuModel
 from ..io.imu_csv import ImuData, write_imu
 from ..io.trajectory_csv import write_trajectory
-from ..io._csv import write_csv_atomic
+from ..io._csv_write import write_csv_atomic
 from ..io.atomic import atomic_path
 from ..io.gnss_csv import write_gnss
-from ..motion.aiding import AIDING_SCHEMA, simulate_aiding, validate_aiding
+from ..motion.aiding import simulate_aiding
+from ..motion.aiding_config import AIDING_SCHEMA, validate_aiding
 from ..motion.profile import Profile
 
 __all__ = ["SCENARIO_SCHEMA", "RUN_SCHEMA", "STREAMS", "load_scenario", "Scenario", "run_simulate",
@@ -216,7 +218,7 @@ def load_scenario(path: str | Path) -> Scenario:
 
 def _write(df: pd.DataFrame, path: Path, fmt: str, writer) -> Path:
     """``df`` as CSV (``writer``: atomic, the compiled ``%.17g`` renderer of
-    :func:`strapdown.io._csv.write_columns_atomic`) or Parquet (a temporary file
+    :func:`strapdown.io._csv_write.write_columns_atomic`) or Parquet (a temporary file
     renamed; removed on an error)."""
     if fmt == "parquet":
         path = path.with_suffix(".parquet")
@@ -260,7 +262,7 @@ def _run_simulate(scenario: Scenario, out: Path, progress=None) -> dict[str, Any
     if progress is not None:
         progress.total = 5             # the stage() calls below
     out = Path(out)
-    from ..io.plausibility import check_output_not_input
+    from ..io.atomic import check_output_not_input
     check_output_not_input(out, [scenario.source])
     out.mkdir(parents=True, exist_ok=True)
     rate = scenario.run["rate"]

@@ -1,23 +1,23 @@
-"""``strapdown study bandwidth`` and ``study quantization`` (thesis sec. 3.4, Fig. 3.3, 3.4).
+"""The studies behind ``strapdown study bandwidth`` and ``study quantization`` (thesis sec.
+3.4, Fig. 3.3, 3.4).
 
 :func:`run_bandwidth_study` and :func:`run_quantization_study` return ``(result,
-figure)``; :func:`register` adds the two typer commands to the ``study`` app of the
-command line (``strapdown.cli`` calls it).
+figure)``; :func:`check_sweep` judges the bandwidth options the sweep can run. The
+commands are defined in :mod:`strapdown.cli.study`.
 """
 from __future__ import annotations
 
 import math
 import time
-from pathlib import Path
-from typing import TYPE_CHECKING, Any, Optional, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 # pandas and the analysis modules (numba kernels, matplotlib) are imported inside the functions, so
-# that register() at command-line start-up costs only typer
+# that the command line imports this module's defaults at start-up for free
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["run_bandwidth_study", "run_quantization_study", "tables_to_records", "register",
-           "BANDWIDTH_FREQS"]
+__all__ = ["run_bandwidth_study", "run_quantization_study", "tables_to_records", "check_sweep",
+           "BANDWIDTH_FREQS", "DEFAULT_CYCLES_MS", "MAX_POINT_SAMPLES", "MAX_RUNS"]
 
 #: Default coning frequencies of the bandwidth study [Hz].
 BANDWIDTH_FREQS = (1, 2, 3, 5, 7, 10, 15, 20, 25, 30, 35, 40, 45, 50, 60, 70, 80, 100, 120, 150,
@@ -166,18 +166,13 @@ def run_quantization_study(lsbs_arcsec: Sequence[float] = (0.0, 0.01, 0.1, 1.0, 
     return result, fig
 
 
-def _floats(text: str, name: str, positive: bool = False) -> list[float]:
-    from .study_output import parse_floats
-    return parse_floats(text, name, positive=positive, example="1,10,100")
-
-
 #: Most gyro samples one point of a study may simulate (about 0.7 GB of float64 arrays).
 MAX_POINT_SAMPLES = 10_000_000
 #: Most Monte Carlo runs per point of the quantization study (each is one simulation).
 MAX_RUNS = 10_000
 
 
-def _check_sweep(amplitudes: Sequence[float], freqs: Sequence[float], rate: float,
+def check_sweep(amplitudes: Sequence[float], freqs: Sequence[float], rate: float,
                  periods: int, min_duration: float) -> None:
     """Bandwidth options the sweep can run: cone half-angles below 90 deg, coning
     frequencies below the Nyquist frequency ``rate / 2``, and each point (``max(periods /
@@ -200,164 +195,3 @@ def _check_sweep(amplitudes: Sequence[float], freqs: Sequence[float], rate: floa
                   high=MAX_POINT_SAMPLES / longest,
                   unit=f"Hz (at most {MAX_POINT_SAMPLES:.0e} samples over the longest point, "
                        f"{longest:g} s)")
-
-
-def register(study_app: Any) -> None:
-    """Add the commands ``bandwidth`` and ``quantization`` to the typer app ``study_app``."""
-    import typer
-
-    @study_app.command("bandwidth")
-    def study_bandwidth(
-        amplitudes: str = typer.Option("60,10", "--amplitudes",
-                                       help="Comma-separated cone half-angles [arcmin]."),
-        freqs: str = typer.Option(",".join(str(f) for f in BANDWIDTH_FREQS), "--freqs",
-                                  help="Comma-separated coning frequencies [Hz]."),
-        gyro: str = typer.Option("thesis", "--gyro",
-                                 help="thesis | ideal | brickwall:F | butter:F[:order]"),
-        num: Optional[str] = typer.Option(None, "--num", help="Transfer function numerator, "
-                                          "highest power of s first (s in rad/s); with --den "
-                                          "it replaces --gyro."),
-        den: Optional[str] = typer.Option(None, "--den", help="Transfer function "
-                                          "denominator, highest power first."),
-        rate: float = typer.Option(4000.0, "--rate", help="Gyro sample rate [Hz]."),
-        periods: int = typer.Option(10, "--periods", help="Minimum whole coning periods."),
-        min_duration: float = typer.Option(1.0, "--min-duration",
-                                           help="Minimum simulated time per point [s]."),
-        method: str = typer.Option("rk4", "--method", help="Quaternion integration method."),
-        samples: int = typer.Option(2, "--samples", help="Gyro samples per attitude update."),
-        workers: Optional[int] = typer.Option(None, "--workers",
-                                              help="Processes (default: all cores)."),
-        as_json: bool = typer.Option(False, "--json", help="Print the tables as JSON."),
-        plot: Optional[Path] = typer.Option(None, "--plot", help="Write the figure to this PNG."),
-        out: Optional[Path] = typer.Option(None, "--out", help="Write the table to this CSV."),
-    ) -> None:
-        """Drift of the modelled inertial frame from the limited gyro bandwidth versus
-        coning frequency (thesis Fig. 3.3), with the analytic law and the undetected-cone
-        bound."""
-        from ..analysis.bandwidth import make_gyro
-        from ..analysis.sweep import SweepCaseError
-        from ..cli import _emit_json, _fail, console
-        from ..cli_checks import parse_option as _parse_option
-        from ..errors import OptionError
-        from ..mechanization.integrators import get_method
-        from .study_output import StudyOutputs, check_number, check_output
-        try:
-            g: Any = gyro
-            _parse_option("--gyro", make_gyro, gyro)
-            _parse_option("--method", get_method, method)
-            check_number(rate, "--rate", positive=True)
-            check_number(min_duration, "--min-duration", positive=True)
-            if periods < 1:
-                raise OptionError(f"expected an integer >= 1; got {periods}", "--periods")
-            if samples < 1:
-                raise OptionError(f"expected an integer >= 1; got {samples}", "--samples")
-            if workers is not None and workers < 1:
-                raise OptionError(f"expected an integer >= 1; got {workers}", "--workers")
-            out_path, plot_path = check_output(out, "--out"), check_output(plot, "--plot")
-            if (num is None) != (den is None):
-                raise OptionError("--num and --den must be given together", "--num")
-            if num is not None:
-                g = (tuple(_floats(num, "--num")), tuple(_floats(den, "--den")))
-            amps, fr = _floats(amplitudes, "--amplitudes", True), _floats(freqs, "--freqs", True)
-            _check_sweep(amps, fr, rate, periods, min_duration)
-            result, fig = run_bandwidth_study(amps, fr, g, rate, periods,
-                                              min_duration, method, samples, workers,
-                                              progress=not as_json)
-            with StudyOutputs() as outputs:
-                outputs.table(result["fig_3_3"], out_path)
-                outputs.figure(fig, plot_path)
-        except (ValueError, SweepCaseError) as exc:   # a failed case: one line, no traceback
-            _fail(exc)
-        if as_json:
-            _emit_json(tables_to_records(result))
-            return
-        console.print(f"gyro: {result['gyro'].get('label', '')}", markup=False)
-        console.print(f"resolution: {result['resolution']}", markup=False)
-        cols = ["amplitude_arcmin", "freq", "gain", "phase_deg", "drift", "law", "exact",
-                "undetected", "residual"]
-        console.print("Fig. 3.3 — drift [arcsec/s] (+ = lag):", markup=False)
-        console.print(result["fig_3_3"][cols].to_string(index=False), 
-                      markup=False, soft_wrap=True)
-        console.print("thesis values beside ours [arcsec/s]:", markup=False)
-        console.print(result["thesis"].to_string(index=False), 
-                      markup=False, soft_wrap=True)
-        console.print(result["note"], markup=False)
-        console.print(f"runtime {result['runtime_s']:.1f} s", markup=False)
-
-    @study_app.command("quantization")
-    def study_quantization(
-        lsbs: str = typer.Option("0,0.01,0.1,1,5", "--lsbs",
-                                 help="Comma-separated gyro output quanta [arcsec]."),
-        cycles: str = typer.Option(",".join(f"{c:g}" for c in DEFAULT_CYCLES_MS), "--cycles",
-                                   help="Comma-separated cycle lengths [ms]."),
-        amplitude: float = typer.Option(1.0, "--amplitude", help="Cone half-angle [deg]."),
-        freq: float = typer.Option(1.0, "--freq", help="Coning frequency [Hz]."),
-        periods: int = typer.Option(20, "--periods", help="Whole coning periods per run."),
-        runs: int = typer.Option(4, "--runs", help="Monte Carlo runs (random initial "
-                                 "residual) per point with residual carry."),
-        seed: int = typer.Option(0, "--seed", help="Root seed of the Monte Carlo runs."),
-        carry: str = typer.Option("both", "--carry", help="both | yes | no: quantizer with "
-                                  "residual carry, without, or both."),
-        method: str = typer.Option("kutta3", "--method", help="Quaternion integration method."),
-        samples: int = typer.Option(1, "--samples", help="Gyro readings per cycle."),
-        workers: Optional[int] = typer.Option(None, "--workers",
-                                              help="Processes (default: all cores)."),
-        as_json: bool = typer.Option(False, "--json", help="Print the tables as JSON."),
-        plot: Optional[Path] = typer.Option(None, "--plot", help="Write the figure to this PNG."),
-        out: Optional[Path] = typer.Option(None, "--out", help="Write the summary to this CSV."),
-    ) -> None:
-        """Drift of the modelled inertial frame from level quantization of the gyro
-        output versus cycle length for several LSBs (thesis Fig. 3.4)."""
-        from ..analysis.sweep import SweepCaseError
-        from ..cli import _emit_json, _fail, console
-        from ..cli_checks import check_number as _check_number
-        from ..cli_checks import parse_option as _parse_option
-        from ..errors import OptionError
-        from ..mechanization.integrators import get_method
-        from .study_output import StudyOutputs, check_number, check_output, parse_floats
-        try:
-            _parse_option("--method", get_method, method)
-            _check_number(seed, "--seed", "a seed", low=0)
-            kinds = {"both": (False, True), "yes": (True,), "no": (False,)}.get(carry)
-            if kinds is None:
-                raise OptionError(f"expected both, yes or no; got {carry!r}", "--carry")
-            check_number(amplitude, "--amplitude", positive=True, upper=90.0)
-            check_number(freq, "--freq", positive=True)
-            for name, value in (("--periods", periods), ("--runs", runs),
-                                ("--samples", samples)):
-                if value < 1:
-                    raise OptionError(f"expected an integer >= 1; got {value}", name)
-            if runs > MAX_RUNS:              # each run is a whole simulation per point
-                raise OptionError(f"expected an integer in 1..{MAX_RUNS}; got {runs}", "--runs")
-            if workers is not None and workers < 1:
-                raise OptionError(f"expected an integer >= 1; got {workers}", "--workers")
-            out_path, plot_path = check_output(out, "--out"), check_output(plot, "--plot")
-            cyc = _floats(cycles, "--cycles", True)
-            # below the Nyquist frequency of the longest cycle; a run of --periods periods
-            # at the shortest cycle within MAX_POINT_SAMPLES readings
-            _check_number(freq, "--freq", "a coning frequency",
-                          low=periods * samples * 1e3 / (MAX_POINT_SAMPLES * min(cyc)),
-                          high=500.0 / max(cyc), high_open=True,
-                          unit=f"Hz (the Nyquist frequency of the longest --cycles "
-                               f"{max(cyc):g} ms; at most {MAX_POINT_SAMPLES:.0e} readings "
-                               "per run)")
-            result, fig = run_quantization_study(parse_floats(lsbs, "--lsbs", nonneg=True,
-                                                              example="0,0.1,1"),
-                                                 cyc, amplitude, freq,
-                                                 periods, runs, seed, kinds, method, samples,
-                                                 workers, progress=not as_json)
-            with StudyOutputs() as outputs:
-                outputs.table(result["fig_3_4"], out_path)
-                outputs.figure(fig, plot_path)
-        except (ValueError, SweepCaseError) as exc:   # a failed case: one line, no traceback
-            _fail(exc)
-        if as_json:
-            _emit_json(tables_to_records({k: v for k, v in result.items() if k != "runs"}))
-            return
-        console.print(f"resolution: {result['resolution']}", markup=False)
-        cols = ["carry", "lsb_arcsec", "cycle_ms", "drift_mean", "drift_min", "drift_max",
-                "quantization_drift_mean", "residual", "increment_arcsec", "runs"]
-        console.print("Fig. 3.4 — drift [arcsec/s]:", markup=False)
-        console.print(result["fig_3_4"][cols].to_string(index=False), 
-                      markup=False, soft_wrap=True)
-        console.print(f"runtime {result['runtime_s']:.1f} s", markup=False)

@@ -23,7 +23,7 @@ except ImportError:  # pragma: no cover - typer built on the click package
     from click import exceptions as _click_exc
 from rich.console import Console
 
-from .errors import plain_numbers
+from ..errors import plain_numbers
 
 __all__ = ["RootGroup", "EXIT_BAD_INPUT", "usage_error_line", "err_console"]
 

@@ -1,0 +1,4 @@
+"""``python -m strapdown.cli``: the command line."""
+from . import main
+
+main()
