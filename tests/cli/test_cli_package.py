@@ -148,7 +148,7 @@ dist.run_command("build_py")
 def test_built_package_ships_py_typed(tmp_path):
     """setuptools' own build (``build_py``, what a wheel is made of) of a clean copy of the
     project puts ``py.typed`` beside ``strapdown/__init__.py`` (PEP 561)."""
-    project = SRC.parent
+    project = Path(__file__).resolve().parents[2]     # the checkout these tests belong to
     if not (project / "pyproject.toml").is_file():
         pytest.skip("not a source checkout")
     copy = tmp_path / "project"
@@ -157,7 +157,7 @@ def test_built_package_ships_py_typed(tmp_path):
         if (project / name).is_file():
             (copy / name).write_bytes((project / name).read_bytes())
     import shutil
-    shutil.copytree(PACKAGE, copy / "src" / "strapdown",
+    shutil.copytree(project / "src" / "strapdown", copy / "src" / "strapdown",
                     ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     res = subprocess.run([sys.executable, "-c", _BUILD_DRIVER, str(tmp_path / "lib")],
                          cwd=copy, capture_output=True, text=True, timeout=300)
