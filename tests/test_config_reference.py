@@ -194,3 +194,17 @@ def test_documented_examples_are_accepted_and_other_keys_refused(files, tmp_path
                 refused_checked += 1
     assert not failures, "documented examples refused by the loader:\n" + "\n".join(failures)
     assert accepted > 250 and refused_checked > 30
+
+
+def test_every_key_has_a_type_and_a_meaning(page):
+    """Each row of the reference says what the key is: a type and a meaning (the schema's
+    ``doc``), not only its name."""
+    bare = []
+    for line in page.splitlines():
+        if not line.startswith("| `"):
+            continue
+        cells = [c.strip() for c in re.split(r"(?<!\\)\|", line)[1:-1]]
+        key, kind, meaning = cells[0], cells[1], cells[5]
+        if not kind or not meaning:
+            bare.append(key)
+    assert not bare, f"keys without a type or a meaning: {bare}"

@@ -80,8 +80,11 @@ GNSS_SCHEMA: dict[str, Any] = {
     "sigma_velocity_vertical": Spec(unit="m/s", default=None, min=0.0,
                                     doc="white velocity noise, down (default sigma_velocity)"),
     "gauss_markov": {
-        "sigma_horizontal": Spec(unit="m", default="0 m", min=0.0),
-        "sigma_vertical": Spec(unit="m", default="0 m", min=0.0),
+        "sigma_horizontal": Spec(unit="m", default="0 m", min=0.0,
+                                 doc="steady-state sigma of the correlated (first-order "
+                                     "Gauss-Markov) position error, north and east each"),
+        "sigma_vertical": Spec(unit="m", default="0 m", min=0.0,
+                               doc="the same, down"),
         "tau": Spec(unit="s", default="300 s", min=0.0, doc="correlation time"),
     },
     "lever_arm": _LEVER_ARM,
@@ -108,14 +111,19 @@ GNSS_SCHEMA: dict[str, Any] = {
 RADAR_SCHEMA: dict[str, Any] = {
     "rate": _RATE,
     "station": {
-        "lat": Spec(unit="rad", default=None, min=-math.pi / 2, max=math.pi / 2),
-        "lon": Spec(unit="rad", default=None),
-        "alt": Spec(unit="m", default="0 m"),
+        "lat": Spec(unit="rad", default=None, min=-math.pi / 2, max=math.pi / 2,
+                    doc="latitude of the radar station"),
+        "lon": Spec(unit="rad", default=None, doc="longitude of the radar station"),
+        "alt": Spec(unit="m", default="0 m", doc="ellipsoidal height of the radar station"),
     },
-    "mode": Spec(str, choices=("polar", "position"), default="polar"),
-    "sigma_range": Spec(unit="m", default="5 m", min=0.0),
-    "sigma_bearing": Spec(unit="rad", default="0.1 deg", min=0.0),
-    "sigma_elevation": Spec(unit="rad", default="0.1 deg", min=0.0),
+    "mode": Spec(str, choices=("polar", "position"), default="polar",
+                 doc="polar: range, bearing and elevation from the station; position: the "
+                     "position itself with independent noise"),
+    "sigma_range": Spec(unit="m", default="5 m", min=0.0, doc="white noise of the range"),
+    "sigma_bearing": Spec(unit="rad", default="0.1 deg", min=0.0,
+                          doc="white noise of the bearing"),
+    "sigma_elevation": Spec(unit="rad", default="0.1 deg", min=0.0,
+                            doc="white noise of the elevation"),
     "max_range": Spec(unit="m", default=None, min=0.0, doc="no fixes beyond this range"),
     "lever_arm": _LEVER_ARM,
     "outages": _OUTAGES,
@@ -128,8 +136,10 @@ BARO_SCHEMA: dict[str, Any] = {
     "sigma": Spec(unit="m", default="0.5 m", min=0.0, doc="white noise"),
     "bias": Spec(unit="m", default="0 m", doc="constant bias"),
     "gauss_markov": {
-        "sigma": Spec(unit="m", default="0 m", min=0.0),
-        "tau": Spec(unit="s", default="300 s", min=0.0),
+        "sigma": Spec(unit="m", default="0 m", min=0.0,
+                      doc="steady-state sigma of the correlated (first-order Gauss-Markov) "
+                          "height error"),
+        "tau": Spec(unit="s", default="300 s", min=0.0, doc="correlation time"),
     },
     "lever_arm": _LEVER_ARM,
     "outages": _OUTAGES,

@@ -80,7 +80,7 @@ def _block_schema(name: str) -> dict[str, Spec]:
     u = _SIGMA_UNIT[name]
     return {"preset": Spec(type=str, default=None, doc="triad_skew | cone6 | two_triads"),
             "axes": Spec(type=list, default=None, doc="(n, 3) sensor input axes"),
-            "name": Spec(type=str, default=name),
+            "name": Spec(type=str, default=name, doc="name of the block in the outputs"),
             "sigma": Spec(unit=u, bare_unit=u, min=0.0, exclusive_min=True,
                           doc=f"noise of one sensor's increment [{u}], > 0")}
 
@@ -88,9 +88,13 @@ def _block_schema(name: str) -> dict[str, Spec]:
 _SCHEMA: dict[str, Any] = {
     "gyro_block": _block_schema("gyro"),
     "accel_block": _block_schema("accel"),
-    "detector": {"pfa": Spec(type=float, default=1e-6, min=1e-300, max=0.5),
-                 "window": Spec(type=int, default=10, min=1),
-                 "test": Spec(type=str, default="both", choices=("energy", "mean", "both"))},
+    "detector": {"pfa": Spec(type=float, default=1e-6, min=1e-300, max=0.5,
+                             doc="false-alarm probability of one test (one window)"),
+                 "window": Spec(type=int, default=10, min=1,
+                                doc="window length of the parity test [samples]"),
+                 "test": Spec(type=str, default="both", choices=("energy", "mean", "both"),
+                              doc="energy: sum of the squared parity vectors (any fault); "
+                                  "mean: their mean (a bias step); both: each at pfa/2")},
     "navigator": Spec(type=dict, default=None),
 }
 

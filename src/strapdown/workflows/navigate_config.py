@@ -32,6 +32,8 @@ __all__ = ["load_navigate_config", "integration_config", "data_integration_confi
 
 #: ``[integration]`` keys whose value is a scalar or an array of 3 (N, E, D).
 _VECTOR_OR_SCALAR = {"sigma_pos": "m", "sigma_vel": "m/s", "sigma_att": "rad"}
+_VECTOR_OR_SCALAR_WHAT = {"sigma_pos": "position", "sigma_vel": "velocity",
+                          "sigma_att": "attitude"}
 _SCALARS = {
     "sigma_gyro_bias": ("rad/s", "initial gyro bias sigma, e.g. '3 deg/h'"),
     "sigma_accel_bias": ("m/s**2", "initial accelerometer bias sigma, e.g. '2 mg'"),
@@ -74,7 +76,10 @@ def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
                                     "past epochs (thesis eq. 3.28)"),
         "states": Spec(type=int, default=15, choices=(15, 21), doc="error states"),
         "smooth": Spec(type=bool, default=False, doc="RTS smoothing (if available)"),
-        "feedback": Spec(type=str, default="closed", choices=("closed", "open")),
+        "feedback": Spec(type=str, default="closed", choices=("closed", "open"),
+                         doc="closed: the estimated errors are fed back into the navigator "
+                             "after each update; open: the navigator runs free and the "
+                             "filter only estimates its errors"),
         "dt_cov": Spec(unit="s", default="0.1 s", min=1e-9, doc="covariance interval"),
         "bias_model": Spec(type=str, default=None,
                            choices=("random_walk", "constant", "gauss_markov"),
@@ -86,8 +91,12 @@ def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
                           doc="GNSS antenna in body axes FRD (default: unknown, estimated "
                               "from 0 with sigma_lever_arm 1 m)"),
         "gate": Spec(type=bool, default=True, doc="chi-square gate on (false: no gate)"),
-        "gate_probability": Spec(type=float, default=0.9999, min=0.0, exclusive_min=True, max=1 - 1e-15),
-        "output_every": Spec(type=int, default=1, min=1),
+        "gate_probability": Spec(type=float, default=0.9999, min=0.0, exclusive_min=True,
+                                 max=1 - 1e-15,
+                                 doc="probability of the chi-square innovation gate: a "
+                                     "measurement whose NIS exceeds this quantile is rejected"),
+        "output_every": Spec(type=int, default=1, min=1,
+                             doc="one trajectory row every this many attitude updates"),
         "gnss_sigma_horizontal": Spec(unit="m", default=None, min=0.0, exclusive_min=True,
                                       doc="GNSS σ N/E when the file has no sigma columns"),
         "gnss_sigma_vertical": Spec(unit="m", default=None, min=0.0, exclusive_min=True,
@@ -112,7 +121,9 @@ def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
                                doc="odometer σ when the file has no sigma_speed column"),
         "misalignment": Spec(type=bool, default=False,
                              doc="estimate the 12 sensor-axis couplings"),
-        "sigma_misalignment": Spec(unit="rad", default="1 mrad", min=0.0, exclusive_min=True),
+        "sigma_misalignment": Spec(unit="rad", default="1 mrad", min=0.0, exclusive_min=True,
+                                   doc="initial sigma of each sensor-axis coupling "
+                                       "(misalignment = true)"),
         "estimate_lever_arm": Spec(type=bool, default=None,
                                    doc="estimate the error of lever_arm (3 states; default: "
                                        "when lever_arm is not given)"),
@@ -122,7 +133,8 @@ def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
         "latency": Spec(unit="s", default="0 s", doc="GNSS latency used (fix at t is the "
                                                      "antenna at t - latency)"),
         "estimate_latency": Spec(type=bool, default=False, doc="estimate the latency error"),
-        "sigma_latency": Spec(unit="s", default="50 ms", min=0.0, exclusive_min=True),
+        "sigma_latency": Spec(unit="s", default="50 ms", min=0.0, exclusive_min=True,
+                              doc="initial sigma of the latency error (estimate_latency = true)"),
         "zupt": Spec(type=str, default="off", choices=("off", "detect"),
                      doc="zero-velocity updates at standstills detected from the IMU"),
         "zupt_sigma": Spec(unit="m/s", default="0.02 m/s", min=0.0, exclusive_min=True, doc="ZUPT σ per axis"),
@@ -133,10 +145,12 @@ def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
                                      "(margin for vibration at rest)"),
     }
     for key, unit in _VECTOR_OR_SCALAR.items():
+        doc = (f"initial sigma of the {_VECTOR_OR_SCALAR_WHAT[key]} error, one value or "
+               "[N, E, D] (default: from the initialisation, or the filter's default)")
         if isinstance(raw.get(key), (list, tuple)):
-            schema[key] = Spec(type=list, unit=unit, length=3, default=None)
+            schema[key] = Spec(type=list, unit=unit, length=3, default=None, doc=doc)
         else:
-            schema[key] = Spec(unit=unit, default=None, min=0.0, exclusive_min=True)
+            schema[key] = Spec(unit=unit, default=None, min=0.0, exclusive_min=True, doc=doc)
     for key, (unit, doc) in _SCALARS.items():
         # a noise density of zero is no model of a real sensor (and a singular Q); a zero
         # initial bias or scale-factor σ is a sensor calibrated to that error: allowed

@@ -62,15 +62,19 @@ STREAMS = ("imu", "gnss", "radar", "baro", "odometer")
 
 RUN_SCHEMA = {
     "rate": Spec(unit="Hz", min=1e-6, doc="IMU sample rate"),
-    "kind": Spec(str, default="increments", choices=("increments", "rates")),
-    "gravity": Spec(str, default="somigliana", choices=("somigliana", "j2")),
-    "format": Spec(str, default="csv", choices=("csv", "parquet")),
+    "kind": Spec(str, default="increments", choices=("increments", "rates"),
+                 doc="IMU output: increments (dtheta, dv over each interval) or rates"),
+    "gravity": Spec(str, default="somigliana", choices=("somigliana", "j2"),
+                    doc="gravity of the ideal IMU: normal gravity (the NED navigator's) or "
+                        "J2 gravitation"),
+    "format": Spec(str, default="csv", choices=("csv", "parquet"),
+                   doc="file format of the written IMU, truth and aiding data"),
 }
 
 SCENARIO_SCHEMA = {
     "seed": Spec(int, default=0, min=0, doc="seed of all random draws"),
-    "name": Spec(str, default=""),
-    "description": Spec(str, default=""),
+    "name": Spec(str, default="", doc="scenario name (shown in the outputs and reports)"),
+    "description": Spec(str, default="", doc="free text describing the scenario"),
     "run": RUN_SCHEMA,
     "trajectory": Spec(dict, doc="trajectory profile (strapdown.motion.profile)"),
     "imu": Spec(dict, default=None, doc="IMU errors (strapdown.imu); ideal IMU if absent"),
