@@ -70,9 +70,9 @@ def test_every_schema_key_is_on_the_page(page):
     from strapdown.mechanization import NavigatorConfig
     from strapdown.motion.aiding_config import AIDING_SCHEMA
     from strapdown.motion.profile_config import SEGMENT_SCHEMAS, TRAJECTORY_SCHEMA
-    from strapdown.workflows.diagnose import _SCHEMA as DIAGNOSE_SCHEMA
+    from strapdown.workflows.diagnose import DIAGNOSE_SCHEMA
     from strapdown.workflows.montecarlo import INTEGRATION_SCHEMA
-    from strapdown.workflows.navigate_config import _integration_schema
+    from strapdown.workflows.navigate_config import integration_schema
     from strapdown.workflows.simulate import SCENARIO_SCHEMA
 
     rows = _rows_by_table(page)
@@ -97,7 +97,7 @@ def test_every_schema_key_is_on_the_page(page):
     # checked per header, so compare against the union)
     nav = {f.name for f in __import__("dataclasses").fields(NavigatorConfig)}
     expected.append(("[navigator]", nav))
-    expected.append(("[integration]", set(_integration_schema({}))))
+    expected.append(("[integration]", set(integration_schema({}))))
     expected += list(_leaves({k: v for k, v in DIAGNOSE_SCHEMA.items()
                               if isinstance(v, Mapping)}, "").items())
     missing = {h: sorted(keys - rows.get(h, set())) for h, keys in expected}

@@ -126,10 +126,10 @@ def _navigator_schema() -> dict[str, Spec]:
 
 def _integration_tables() -> tuple[dict[str, Spec], tuple[str, ...]]:
     """The ``[integration]`` schema of ``navigate`` and its keys that take 1 or 3 values."""
-    from strapdown.workflows.navigate_config import _integration_schema
+    from strapdown.workflows.navigate_config import integration_schema
 
-    scalar = _integration_schema({})
-    vector = _integration_schema({k: [0.0, 0.0, 0.0] for k in scalar})
+    scalar = integration_schema({})
+    vector = integration_schema({k: [0.0, 0.0, 0.0] for k in scalar})
     both = tuple(k for k in scalar if scalar[k] != vector[k])
     return scalar, both
 
@@ -209,7 +209,7 @@ _IMU_REQUIRES = {
 
 
 def _scenario_file() -> ConfigFile:
-    from strapdown.imu.model_config import _TF_SCHEMA, IMU_SCHEMA
+    from strapdown.imu.model_config import TF_SCHEMA, IMU_SCHEMA
     from strapdown.motion.aiding_config import AIDING_SCHEMA
     from strapdown.motion.profile_config import (
         CONING_SCHEMA,
@@ -265,7 +265,7 @@ def _scenario_file() -> ConfigFile:
               "absent. `preset = \"stim300\"` takes a catalogue sensor whose keys below "
               "override it. A value of a per-axis term is one value for all three axes "
               "or an array of three."),
-        Table("imu.gyro.transfer_function", _TF_SCHEMA, context=tf_context,
+        Table("imu.gyro.transfer_function", TF_SCHEMA, context=tf_context,
               header="[imu.gyro.transfer_function] (also imu.accel)",
               intro="A dynamic link in s [rad/s] instead of `bandwidth`."),
     ]
@@ -336,7 +336,7 @@ def _calibration_file() -> ConfigFile:
 
 
 def _diagnose_file() -> ConfigFile:
-    from strapdown.workflows.diagnose import _SCHEMA
+    from strapdown.workflows.diagnose import DIAGNOSE_SCHEMA
 
     return ConfigFile(
         "diagnose", "Redundant sensor block", "`strapdown diagnose --config`",
@@ -345,7 +345,7 @@ def _diagnose_file() -> ConfigFile:
         "`[navigator]` options (as in the navigate file).",
         tuple(Table(name, schema, examples={"preset": "cone6"},
                     requires={"axes": {"preset": None}})
-              for name, schema in _SCHEMA.items() if isinstance(schema, Mapping)),
+              for name, schema in DIAGNOSE_SCHEMA.items() if isinstance(schema, Mapping)),
         {"gyro_block": {"preset": "cone6", "sigma": "1e-5 rad"},
          "accel_block": {"preset": "cone6", "sigma": "1e-4 m/s"}})
 

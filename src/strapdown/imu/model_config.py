@@ -21,7 +21,7 @@ from strapdown.config import ConfigError, Spec, validate
 from strapdown.config.units import parse_quantity
 from strapdown.imu.transfer_function import TransferFunction
 
-__all__ = ["IMU_SCHEMA", "QuantitySpec"]
+__all__ = ["IMU_SCHEMA", "TF_SCHEMA", "QuantitySpec"]
 
 _INF = math.inf
 
@@ -138,7 +138,9 @@ IMU_SCHEMA: dict[str, Any] = {
     "accel": _TRIAD_SCHEMAS["accel"],
 }
 
-_TF_SCHEMA = {
+#: Schema of a triad's ``transfer_function`` table (numerator and denominator of the
+#: sensor dynamics).
+TF_SCHEMA = {
     "num": Spec(type=list, items=Spec(type=float), doc="numerator coefficients (s in rad/s)"),
     "den": Spec(type=list, items=Spec(type=float), doc="denominator coefficients"),
     "prewarp": Spec(unit="Hz", default=None, min=0.0, doc="prewarp frequency"),
@@ -253,7 +255,7 @@ def _convert_triad(raw: Mapping[str, Any], kind: str, source: str | None,
             if value is False:
                 out[key] = _OFF
             else:
-                tf = validate(value, _TF_SCHEMA, source, prefix=path)
+                tf = validate(value, TF_SCHEMA, source, prefix=path)
                 try:
                     out[key] = TransferFunction(tuple(tf["num"]), tuple(tf["den"]),
                                                 prewarp_hz=tf["prewarp"], label="configured")

@@ -66,7 +66,7 @@ from ..io.atomic import check_output_path
 from ..io.trajectory_csv import parse_init, write_trajectory
 from ..mechanization.navigator import NavigatorConfig
 
-__all__ = ["BLOCK_NAMES", "DiagnoseConfig", "load_diagnose_config", "read_block_imu",
+__all__ = ["BLOCK_NAMES", "DIAGNOSE_SCHEMA", "DiagnoseConfig", "load_diagnose_config", "read_block_imu",
            "write_block_imu", "parse_inject", "make_detector", "make_detectors", "run_diagnose",
            "check_block_geometry"]
 
@@ -85,7 +85,8 @@ def _block_schema(name: str) -> dict[str, Spec]:
                           doc=f"noise of one sensor's increment [{u}], > 0")}
 
 
-_SCHEMA: dict[str, Any] = {
+#: Schema of the ``diagnose --config`` file: the redundant blocks and the detector.
+DIAGNOSE_SCHEMA: dict[str, Any] = {
     "gyro_block": _block_schema("gyro"),
     "accel_block": _block_schema("accel"),
     "detector": {"pfa": Spec(type=float, default=1e-6, min=1e-300, max=0.5,
@@ -177,7 +178,7 @@ def _make_block(table: Mapping[str, Any], name: str, source: str | None) -> Any:
 def load_diagnose_config(path: str | Path) -> DiagnoseConfig:
     """Load and validate the ``diagnose`` TOML (module docstring); errors name the key."""
     source = str(path)
-    cfg = load_config(path, _SCHEMA)
+    cfg = load_config(path, DIAGNOSE_SCHEMA)
     blocks = {n: _make_block(cfg[f"{n}_block"], n, source) for n in BLOCK_NAMES}
     sigma = {n: float(cfg[f"{n}_block"]["sigma"]) for n in BLOCK_NAMES}
     nav = NavigatorConfig.from_mapping(cfg["navigator"] or {}, source=source)

@@ -1,7 +1,7 @@
 """The configuration of ``strapdown navigate``: the TOML file and the filter made from it.
 
 :func:`load_navigate_config` validates the ``[navigator]`` and ``[integration]`` tables
-(the schema: :func:`_integration_schema`, quantities with units, catalogue units
+(the schema: :func:`integration_schema`, quantities with units, catalogue units
 converted once to SI); :func:`integration_config` makes the
 :class:`~strapdown.estimation.integration.IntegrationConfig` from the table and the
 command-line overrides, the sensor noise from the sensor the table names
@@ -25,7 +25,8 @@ from ..errors import InputError
 if TYPE_CHECKING:
     from ..estimation.integration import IntegrationConfig
 
-__all__ = ["load_navigate_config", "integration_config", "data_integration_config",
+__all__ = ["load_navigate_config", "integration_schema", "integration_config",
+           "data_integration_config",
            "sensor_known", "sensor_noise", "sensor_noise_kwargs", "UNKNOWN_LEVER_ARM_SIGMA",
            "BIAS_RW_TIME"]
 
@@ -58,7 +59,7 @@ UNKNOWN_LEVER_ARM_SIGMA = 1.0
 BIAS_RW_TIME = 900.0
 
 
-def _integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
+def integration_schema(raw: Mapping[str, Any]) -> dict[str, Spec]:
     """Schema of the ``[integration]`` table (``raw`` decides scalar vs 3-vector keys)."""
     from ..estimation.integration import FILTERS
     schema: dict[str, Spec] = {
@@ -182,7 +183,7 @@ def load_navigate_config(path: str | Path | None, *, integration: bool = True
             raw = {}
     integ_raw = raw.get("integration", {})
     if integration or "integration" in raw:
-        integ_schema: Any = _integration_schema(integ_raw if isinstance(integ_raw, Mapping)
+        integ_schema: Any = integration_schema(integ_raw if isinstance(integ_raw, Mapping)
                                                 else {})
     else:                    # not needed and not given: no defaults to resolve
         integ_schema = Spec(type=dict, default=None)
