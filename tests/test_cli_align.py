@@ -286,7 +286,7 @@ def test_inapplicable_options_are_errors(rolling_files, static_csv):
 def vibrating_files(tmp_path_factory):
     import sys
     sys.path.insert(0, str(Path(__file__).resolve().parent / "alignment"))
-    import test_alignment_analytic as ta
+    import test_stationarity as ta
     d = tmp_path_factory.mktemp("vib")
     t, g, a = ta._vibrating_car(seed=3)
     write_imu(_frame(t, g, a), d / "parked.csv")
