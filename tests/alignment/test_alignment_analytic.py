@@ -1,5 +1,5 @@
 """Analytic (coarse) alignment (:mod:`strapdown.alignment.analytic`): thesis eq. 2.32-2.38
-against Monte Carlo and bad input (the error model alone: ``test_error_model.py``; the
+against Monte Carlo and bad input (the error model alone: ``test_alignment_error_model.py``; the
 stationarity checks: ``test_stationarity.py``).
 
 Truth: :class:`strapdown.motion.analytic.Stationary` gives the exact ideal
