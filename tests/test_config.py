@@ -285,3 +285,24 @@ def test_key_lines():
     lines = key_lines(GOOD)
     assert lines["seed"] == 2 and lines["imu.gyro.arw"] == 9
     assert lines["segments[1].turn"] == 20
+
+
+def test_toml_value_reads_back_with_tomllib():
+    """What :func:`strapdown.config.files.toml_value` writes, the standard TOML parser reads
+    back as the same value (floats exactly, numpy scalars, quotes, nested tables)."""
+    import math
+    import tomllib
+
+    import numpy as np
+
+    from strapdown.config.files import toml_key, toml_value
+    doc = {"a": 0.1 + 0.2, "b": np.float64(1e-300), "c": np.int64(7), "d": True,
+           "e": 'say "hi" \\ there', "f": [1.5, -2.0, [3, 4]], "g h": {"x": 1, "y": "z"},
+           "i": float("inf")}
+    text = "\n".join(f"{toml_key(k)} = {toml_value(v)}" for k, v in doc.items())
+    back = tomllib.loads(text)
+    assert back["a"] == 0.1 + 0.2 and back["b"] == 1e-300 and back["c"] == 7
+    assert back["d"] is True and back["e"] == doc["e"] and back["f"] == [1.5, -2.0, [3, 4]]
+    assert back["g h"] == {"x": 1, "y": "z"} and math.isinf(back["i"])
+    with pytest.raises(ValueError, match="finite"):
+        toml_value([1.0, float("nan")], finite=True)

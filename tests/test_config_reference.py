@@ -23,6 +23,7 @@ import pytest
 
 from strapdown import config_reference as ref
 from strapdown.config import ConfigError, Spec
+from strapdown.config.files import toml_key, toml_value
 
 
 @pytest.fixture(scope="module")
@@ -108,7 +109,7 @@ def test_every_schema_key_is_on_the_page(page):
 
 # ------------------------------------------------------------------ the loaders
 def _toml(doc: Mapping[str, Any]) -> str:
-    return "\n".join(f"{ref._toml_key(k)} = {ref.toml_value(v)}" for k, v in doc.items()) + "\n"
+    return "\n".join(f"{toml_key(k)} = {toml_value(v)}" for k, v in doc.items()) + "\n"
 
 
 def _target(doc: dict[str, Any], path: str) -> dict[str, Any]:
@@ -179,7 +180,7 @@ def test_documented_examples_are_accepted_and_other_keys_refused(files, tmp_path
                     accepted += 1
                 except (ConfigError, ValueError) as exc:
                     failures.append(f"{f.slug} [{path}] {key} = "
-                                    f"{ref.toml_value(t.example(key, spec))}: {exc}")
+                                    f"{toml_value(t.example(key, spec))}: {exc}")
             # a key the reference does not document, in each table of the file
             tables = {p for p, _, _ in ref.iter_keys(t)}
             for path in tables:

@@ -28,6 +28,7 @@ from dataclasses import MISSING, dataclass, field, fields
 from typing import Any
 
 from strapdown.config import REQUIRED, Spec, describe_unit
+from strapdown.config.files import toml_key, toml_value
 
 __all__ = [
     "ConfigFile",
@@ -37,7 +38,6 @@ __all__ = [
     "example_value",
     "iter_keys",
     "render_markdown",
-    "toml_value",
 ]
 
 
@@ -458,27 +458,6 @@ def _quantity_example(unit: str, spec: Spec) -> str:
 
 
 # ------------------------------------------------------------------ rendering
-def toml_value(value: Any) -> str:
-    """A value written as TOML (inline tables for mappings)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(value, (int, float)):
-        return repr(value) if not isinstance(value, float) or math.isfinite(value) else \
-            ("inf" if value > 0 else "-inf")
-    if isinstance(value, Mapping):
-        return "{" + ", ".join(f"{_toml_key(k)} = {toml_value(v)}"
-                               for k, v in value.items()) + "}"
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(toml_value(v) for v in value) + "]"
-    return toml_value(str(value))
-
-
-def _toml_key(key: str) -> str:
-    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else toml_value(key)
-
-
 def _type_text(spec: Spec) -> str:
     unit = spec.unit if spec.unit is not None else getattr(spec, "quantity_unit", None)
     shape = getattr(spec, "shape", None)
@@ -601,12 +580,12 @@ def render_markdown(files: list[ConfigFile] | None = None) -> str:
 
 def _toml_document(doc: Mapping[str, Any]) -> list[str]:
     """``doc`` as TOML lines: scalars first, then one ``[table]`` per mapping."""
-    lines = [f"{_toml_key(k)} = {toml_value(v)}" for k, v in doc.items()
+    lines = [f"{toml_key(k)} = {toml_value(v)}" for k, v in doc.items()
              if not isinstance(v, Mapping)]
     for k, v in doc.items():
         if isinstance(v, Mapping):
             lines += ["", f"[{k}]"] if lines else [f"[{k}]"]
-            lines += [f"{_toml_key(kk)} = {toml_value(vv)}" for kk, vv in v.items()]
+            lines += [f"{toml_key(kk)} = {toml_value(vv)}" for kk, vv in v.items()]
     return lines
 
 

@@ -36,7 +36,6 @@ Unknown tables or keys are errors naming the key (:mod:`strapdown.config`).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -45,7 +44,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..config import ConfigError
-from ..config.files import read_toml
+from ..config.files import read_toml, toml_value
 from ..config.units import parse_quantity
 from ..io.atomic import atomic_path
 
@@ -253,7 +252,7 @@ def save_calibration(cal: ImuCalibration, path: str | Path) -> Path:
     def emit(name: str, table: dict[str, Any]) -> None:
         lines.append(f"[{name}]")
         for k, v in table.items():
-            lines.append(f"{k} = {_toml_value(v)}")
+            lines.append(f"{k} = {toml_value(v, finite=True)}")
         lines.append("")
 
     if cal.info:
@@ -284,16 +283,3 @@ def load_calibration(path: str | Path) -> ImuCalibration:
         dict(doc.get("info", {})))
 
 
-def _toml_value(v: Any) -> str:
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, float, np.floating)):
-        x = float(v)
-        if not math.isfinite(x):
-            raise ValueError("calibration values must be finite")
-        return repr(x)
-    return _toml_value(str(v))

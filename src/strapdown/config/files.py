@@ -6,10 +6,12 @@ dropped) and :func:`load_config` validates it against a schema
 in a TOML text and :func:`locate` adds the line to a
 :class:`~strapdown.config.errors.ConfigError` raised later. Every failure (not found,
 a folder, unreadable, not UTF-8, TOML syntax with its line) is a ConfigError naming the
-file.
+file. :func:`toml_value` and :func:`toml_key` write values and keys back as TOML.
 """
 from __future__ import annotations
 
+import math
+import numbers
 import os
 import re
 import tomllib
@@ -20,7 +22,8 @@ from typing import Any
 from strapdown.config.errors import ConfigError
 from strapdown.config.schema import _join, validate
 
-__all__ = ["key_lines", "decode_text", "read_text", "read_toml", "locate", "load_config"]
+__all__ = ["key_lines", "decode_text", "read_text", "read_toml", "locate", "load_config",
+           "toml_value", "toml_key"]
 
 _TOML_POS = re.compile(r"\s*\(at line (\d+), column (\d+)\)\s*$")
 _KEY_PART = r'(?:[A-Za-z0-9_-]+|"(?:[^"\\]|\\.)*"|\'[^\']*\')'
@@ -206,3 +209,34 @@ def load_config(path: str | os.PathLike, schema: Mapping[str, Any]) -> dict[str,
         if located is exc:
             raise
         raise located from None
+
+
+def toml_value(value: Any, *, finite: bool = False) -> str:
+    """``value`` written as a TOML value: strings quoted, booleans, numbers (numpy scalars
+    too; ``repr`` of a float, so it reads back exactly), lists as arrays, mappings as
+    inline tables; anything else as its string. ``finite``: a NaN or an infinity is a
+    ``ValueError`` instead of the TOML ``nan``/``inf``."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, numbers.Integral):
+        return repr(int(value))
+    if isinstance(value, numbers.Real):
+        x = float(value)
+        if math.isfinite(x):
+            return repr(x)
+        if finite:
+            raise ValueError(f"values must be finite, got {x!r}")
+        return "nan" if x != x else ("inf" if x > 0 else "-inf")
+    if isinstance(value, Mapping):
+        return "{" + ", ".join(f"{toml_key(k)} = {toml_value(v, finite=finite)}"
+                               for k, v in value.items()) + "}"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(toml_value(v, finite=finite) for v in value) + "]"
+    return toml_value(str(value))
+
+
+def toml_key(key: str) -> str:
+    """``key`` as a TOML key: bare when it can be, quoted otherwise."""
+    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else toml_value(key)

@@ -108,11 +108,10 @@ def estimates_vs_truth(est: pd.DataFrame, sigma: pd.DataFrame, truth: pd.DataFra
     fig, axes = plt.subplots(len(columns), 1, figsize=(10, 2.3 * len(columns)), sharex=True)
     axes = np.atleast_1d(axes)
     t, t_s, t_true = _time(est, "est"), _time(sigma, "sigma"), _time(truth, "truth")
+    same_times = len(t_s) == len(t) and np.array_equal(t_s, t)
     for k, (ax, c, lab) in enumerate(zip(axes, columns, labels)):
         e = est[c].to_numpy() * scale
-        s_c = sigma[c].to_numpy()
-        if len(t_s) != len(t) or not np.array_equal(t_s, t):
-            s_c = np.interp(t, t_s, s_c)
+        s_c = sigma[c].to_numpy() if same_times else np.interp(t, t_s, sigma[c].to_numpy())
         s3 = 3.0 * s_c * scale
         ax.fill_between(t, e - s3, e + s3, color="tab:blue", alpha=0.15, lw=0,
                         label="estimate ±3σ")
